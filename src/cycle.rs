@@ -1,0 +1,348 @@
+//! The prediction cycle shared by the live node and the offline replay: sample-and-hold of
+//! the two inputs, `on_input` or `timer` triggering, staleness and the published status.
+//!
+//! Pure logic: time comes in as nanoseconds of whatever clock the caller uses (ROS time,
+//! sim time, bag time), so the node and the replay give identical predictions for the same
+//! samples at the same times.
+//!
+//! Rules (documented for users in README.md):
+//! - No prediction until both inputs have had a valid sample, except that an invalid sample
+//!   always produces an `INVALID_INPUT` prediction at once.
+//! - An invalid sample (NaN, ±inf, speed ≤ 0, |α| ≥ 90°) is never held: the last valid
+//!   value stays held, but every prediction reports `INVALID_INPUT` (all numbers 0) until a
+//!   valid sample of that input arrives.
+//! - `header.stamp` is the arrival time of the newest sample used.
+//! - Stale: at prediction time, an input whose held sample is older than `timeout` makes the
+//!   prediction `STALE_INPUT` (numbers from the held samples, never presented as fresh).
+//! - Status precedence: invalid > stale > below speed floor > outside validated range > ok.
+
+use crate::model::{check_query, Model, Prediction, QueryError};
+use crate::msgs::{Header, LiftPrediction, Time};
+
+/// When predictions are made.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CycleMode {
+    /// After every new sample of either input, once both have arrived.
+    OnInput,
+    /// On every timer tick (the caller drives the timer at `rate_hz`).
+    Timer { rate_hz: f64 },
+}
+
+/// Configuration of the cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleConfig {
+    pub mode: CycleMode,
+    /// An input older than this (s) makes the prediction stale.
+    pub timeout: f64,
+    /// `header.frame_id` of the predictions.
+    pub frame_id: String,
+}
+
+impl Default for CycleConfig {
+    fn default() -> Self {
+        CycleConfig {
+            mode: CycleMode::OnInput,
+            timeout: 0.5,
+            frame_id: String::new(),
+        }
+    }
+}
+
+/// Which input a sample belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Input {
+    FlowSpeed,
+    AngleOfAttack,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Slot {
+    /// Last valid value and its arrival time (ns).
+    held: Option<(f64, i64)>,
+    /// The latest sample, when it was invalid: (value, arrival, reason).
+    invalid: Option<(f64, i64, QueryError)>,
+    /// Samples received (valid or not).
+    count: u64,
+}
+
+/// The cycle state machine.
+#[derive(Debug, Clone)]
+pub struct Cycle {
+    config: CycleConfig,
+    speed: Slot,
+    aoa: Slot,
+}
+
+/// What the cycle reports with each prediction, for diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InputAges {
+    /// Age (s) of the held flow speed at prediction time, if any.
+    pub flow_speed: Option<f64>,
+    /// Age (s) of the held angle of attack at prediction time, if any.
+    pub angle_of_attack: Option<f64>,
+}
+
+impl Cycle {
+    pub fn new(config: CycleConfig) -> Self {
+        Cycle {
+            config,
+            speed: Slot::default(),
+            aoa: Slot::default(),
+        }
+    }
+
+    pub fn config(&self) -> &CycleConfig {
+        &self.config
+    }
+
+    /// Replaces the configuration, keeping the held samples.
+    pub fn set_config(&mut self, config: CycleConfig) {
+        self.config = config;
+    }
+
+    /// Number of samples received on each input (flow speed, angle of attack).
+    pub fn sample_counts(&self) -> (u64, u64) {
+        (self.speed.count, self.aoa.count)
+    }
+
+    /// Ages (s) of the held samples at time `now` (ns).
+    pub fn ages(&self, now: i64) -> InputAges {
+        let age = |s: &Slot| s.held.map(|(_, t)| (now - t) as f64 * 1e-9);
+        InputAges {
+            flow_speed: age(&self.speed),
+            angle_of_attack: age(&self.aoa),
+        }
+    }
+
+    /// A new sample arrived at time `now` (ns). In `on_input` mode returns the prediction
+    /// to publish (if any); in `timer` mode returns a prediction only for an invalid sample.
+    pub fn on_sample(
+        &mut self,
+        model: &Model,
+        input: Input,
+        value: f64,
+        now: i64,
+    ) -> Option<LiftPrediction> {
+        let check = match input {
+            Input::FlowSpeed => check_query(value, 0.0),
+            Input::AngleOfAttack => check_query(1.0, value),
+        };
+        let slot = match input {
+            Input::FlowSpeed => &mut self.speed,
+            Input::AngleOfAttack => &mut self.aoa,
+        };
+        slot.count += 1;
+        match check {
+            Ok(()) => {
+                slot.held = Some((value, now));
+                slot.invalid = None;
+            }
+            Err(e) => {
+                slot.invalid = Some((value, now, e));
+                return Some(self.invalid_prediction(now, e));
+            }
+        }
+        match self.config.mode {
+            CycleMode::OnInput => self.predict(model, now),
+            CycleMode::Timer { .. } => None,
+        }
+    }
+
+    /// A timer tick at time `now` (ns): the prediction to publish, if both inputs are known.
+    pub fn on_timer(&mut self, model: &Model, now: i64) -> Option<LiftPrediction> {
+        self.predict(model, now)
+    }
+
+    fn invalid_prediction(&self, stamp: i64, e: QueryError) -> LiftPrediction {
+        LiftPrediction {
+            header: Header {
+                stamp: Time::from_nanos(stamp),
+                frame_id: self.config.frame_id.clone(),
+            },
+            status: LiftPrediction::STATUS_INVALID_INPUT,
+            status_text: format!("invalid input: {e}"),
+            ..Default::default()
+        }
+    }
+
+    /// The prediction from the held samples at time `now`.
+    fn predict(&self, model: &Model, now: i64) -> Option<LiftPrediction> {
+        for s in [&self.speed, &self.aoa] {
+            if let Some((_, t, e)) = s.invalid {
+                return Some(self.invalid_prediction(t.max(self.newest_arrival()), e));
+            }
+        }
+        let (u, tu) = self.speed.held?;
+        let (a, ta) = self.aoa.held?;
+        let stamp = tu.max(ta);
+        let p = match model.evaluate(u, a) {
+            Ok(p) => p,
+            // unreachable for held (validated) samples; reported, never a panic
+            Err(e) => return Some(self.invalid_prediction(stamp, e)),
+        };
+        let timeout_ns = (self.config.timeout * 1e9) as i64;
+        let stale_speed = now - tu > timeout_ns;
+        let stale_aoa = now - ta > timeout_ns;
+        let (status, text) = status_of(
+            &p,
+            stale_speed,
+            stale_aoa,
+            (now - tu) as f64 * 1e-9,
+            (now - ta) as f64 * 1e-9,
+        );
+        Some(to_message(&p, stamp, &self.config.frame_id, status, text))
+    }
+
+    fn newest_arrival(&self) -> i64 {
+        let t = |s: &Slot| s.held.map(|h| h.1).unwrap_or(i64::MIN);
+        t(&self.speed).max(t(&self.aoa))
+    }
+}
+
+fn status_of(
+    p: &Prediction,
+    stale_speed: bool,
+    stale_aoa: bool,
+    age_u: f64,
+    age_a: f64,
+) -> (u8, String) {
+    if stale_speed || stale_aoa {
+        let mut parts = Vec::new();
+        if stale_speed {
+            parts.push(format!("flow_speed {age_u:.3} s old"));
+        }
+        if stale_aoa {
+            parts.push(format!("angle_of_attack {age_a:.3} s old"));
+        }
+        return (
+            LiftPrediction::STATUS_STALE_INPUT,
+            format!("stale input: {}", parts.join(", ")),
+        );
+    }
+    if p.flags.below_speed_floor {
+        return (
+            LiftPrediction::STATUS_SPEED_BELOW_FLOOR,
+            "flow speed below the model's speed floor: stall evaluated at the floor".into(),
+        );
+    }
+    if p.flags.outside_angle_range {
+        return (
+            LiftPrediction::STATUS_OUTSIDE_VALIDATED_RANGE,
+            "|angle of attack| above 30 deg: outside the validated range".into(),
+        );
+    }
+    if p.flags.above_max_speed {
+        return (
+            LiftPrediction::STATUS_OUTSIDE_VALIDATED_RANGE,
+            "flow speed above numerics.max_speed: stall evaluated there".into(),
+        );
+    }
+    (LiftPrediction::STATUS_OK, "ok".into())
+}
+
+/// A model prediction as the published message.
+pub fn to_message(
+    p: &Prediction,
+    stamp: i64,
+    frame_id: &str,
+    status: u8,
+    status_text: String,
+) -> LiftPrediction {
+    LiftPrediction {
+        header: Header {
+            stamp: Time::from_nanos(stamp),
+            frame_id: frame_id.to_string(),
+        },
+        flow_speed: p.flow_speed,
+        angle_of_attack: p.angle_of_attack,
+        lift: p.lift,
+        lift_coefficient: p.lift_coefficient,
+        stall_fraction: p.stall_fraction,
+        stall_margin: p.stall_margin,
+        onset_margin: p.onset_margin,
+        lift_slope: p.lift_slope,
+        validity_number: p.validity_number,
+        status,
+        status_text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ModelParams;
+
+    fn model() -> Model {
+        let mut p = ModelParams::smooth();
+        p.numerics.stations = 64;
+        Model::new(&p).unwrap()
+    }
+    const MS: i64 = 1_000_000;
+
+    #[test]
+    fn on_input_waits_for_both_then_predicts_each_sample() {
+        let m = model();
+        let mut c = Cycle::new(CycleConfig::default());
+        assert!(c.on_sample(&m, Input::FlowSpeed, 2.0, 0).is_none());
+        let p = c.on_sample(&m, Input::AngleOfAttack, 0.1, 10 * MS).unwrap();
+        assert_eq!(p.status, LiftPrediction::STATUS_OK);
+        assert_eq!(p.header.stamp.to_nanos(), 10 * MS);
+        let direct = m.evaluate(2.0, 0.1).unwrap();
+        assert_eq!(p.lift, direct.lift);
+        let p = c.on_sample(&m, Input::FlowSpeed, 3.0, 20 * MS).unwrap();
+        assert_eq!(p.flow_speed, 3.0);
+        assert_eq!(p.angle_of_attack, 0.1);
+    }
+
+    #[test]
+    fn stale_input_is_reported_not_hidden() {
+        let m = model();
+        let mut c = Cycle::new(CycleConfig {
+            timeout: 0.1,
+            ..Default::default()
+        });
+        c.on_sample(&m, Input::FlowSpeed, 2.0, 0);
+        let p = c
+            .on_sample(&m, Input::AngleOfAttack, 0.1, 200 * MS)
+            .unwrap();
+        assert_eq!(p.status, LiftPrediction::STATUS_STALE_INPUT);
+        assert!(p.status_text.contains("flow_speed"), "{}", p.status_text);
+        let p = c.on_sample(&m, Input::FlowSpeed, 2.0, 250 * MS).unwrap();
+        assert_eq!(p.status, LiftPrediction::STATUS_OK);
+    }
+
+    #[test]
+    fn invalid_samples_are_reported_without_nan_and_not_held() {
+        let m = model();
+        let mut c = Cycle::new(CycleConfig::default());
+        c.on_sample(&m, Input::FlowSpeed, 2.0, 0);
+        c.on_sample(&m, Input::AngleOfAttack, 0.1, MS);
+        for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
+            let p = c.on_sample(&m, Input::FlowSpeed, bad, 2 * MS).unwrap();
+            assert_eq!(p.status, LiftPrediction::STATUS_INVALID_INPUT);
+            assert!(p.lift == 0.0 && p.flow_speed == 0.0 && p.lift_coefficient == 0.0);
+            // every later prediction stays invalid until a valid speed arrives
+            let p = c.on_sample(&m, Input::AngleOfAttack, 0.1, 3 * MS).unwrap();
+            assert_eq!(p.status, LiftPrediction::STATUS_INVALID_INPUT);
+            let p = c.on_sample(&m, Input::FlowSpeed, 2.0, 4 * MS).unwrap();
+            assert_eq!(p.status, LiftPrediction::STATUS_OK);
+        }
+        let p = c.on_sample(&m, Input::AngleOfAttack, 2.0, 5 * MS).unwrap();
+        assert_eq!(p.status, LiftPrediction::STATUS_INVALID_INPUT);
+    }
+
+    #[test]
+    fn timer_mode_predicts_on_ticks_only() {
+        let m = model();
+        let mut c = Cycle::new(CycleConfig {
+            mode: CycleMode::Timer { rate_hz: 50.0 },
+            ..Default::default()
+        });
+        assert!(c.on_timer(&m, 0).is_none());
+        assert!(c.on_sample(&m, Input::FlowSpeed, 2.0, MS).is_none());
+        assert!(c.on_sample(&m, Input::AngleOfAttack, 0.1, 2 * MS).is_none());
+        let p = c.on_timer(&m, 20 * MS).unwrap();
+        assert_eq!(p.header.stamp.to_nanos(), 2 * MS);
+        assert_eq!(p.status, LiftPrediction::STATUS_OK);
+    }
+}

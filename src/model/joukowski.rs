@@ -1,0 +1,264 @@
+//! Exact symmetric Joukowski sections (MODEL.md §3).
+//!
+//! Circle plane: centre −ε on the real axis, radius a = 1 + ε; map Z = ζ + 1/ζ. The cusp
+//! (trailing edge) is at Z = 2 (ζ = 1, φ = 0), the leading edge at φ = π, and the chord is
+//! 2 + (1+2ε) + 1/(1+2ε). The top surface is ζ(φ) = −ε + a e^{iφ}, φ ∈ (0, π).
+//!
+//! With the Kutta condition at the cusp and the stream at angle α_e, the surface speed is
+//! (u/U)² = 4 (sin(φ − α_e) + sin α_e)² / |1 − ζ⁻²|². Writing sin(φ−α)+sin α =
+//! 2 sin(φ/2) cos(φ/2 − α) and 1 − ζ⁻² = (ζ−1)(ζ+1)/ζ² with ζ − 1 = 2ia sin(φ/2) e^{iφ/2}
+//! cancels the 0/0 at the cusp exactly:
+//!
+//! (u/U)² = 4 cos²(φ/2 − α_e) |ζ|⁴ / (a² |ζ+1|²),
+//!
+//! which is what is evaluated here, with analytic φ-derivatives.
+
+use super::error::GeometryError;
+
+/// One exact Joukowski profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    /// ε: the circle centre is at −ε, its radius 1 + ε.
+    pub eps: f64,
+    a: f64,
+    x_le: f64,
+    chord: f64,
+}
+
+/// The surface flow at one point of the top surface, chordwise coordinates scaled by the
+/// chord (x̂ = x/c from the geometric leading edge).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    /// x/c from the leading edge.
+    pub x: f64,
+    /// C_p = 1 − (u/U)².
+    pub cp: f64,
+    /// dC_p/d(x/c).
+    pub dcp_dx: f64,
+    /// (u/U)².
+    pub q: f64,
+}
+
+impl Section {
+    /// The profile with circle offset ε > 0.
+    pub fn new(eps: f64) -> Self {
+        let a = 1.0 + eps;
+        let r = 1.0 + 2.0 * eps;
+        let x_le = -(r + 1.0 / r);
+        Section {
+            eps,
+            a,
+            x_le,
+            chord: 2.0 - x_le,
+        }
+    }
+
+    /// The profile whose exact max thickness over exact chord is `tc` (0 < tc < 0.5...;
+    /// a Joukowski profile reaches about 0.77 at most).
+    pub fn with_thickness_ratio(tc: f64) -> Result<Self, GeometryError> {
+        if !(tc.is_finite() && tc > 0.0 && tc < 0.7) {
+            return Err(GeometryError::OutOfRange {
+                name: "thickness_ratio",
+                value: tc,
+                bound: "a Joukowski section needs 0 < t/c < 0.7",
+            });
+        }
+        // t/c(ε) increases monotonically; bracket and bisect (60 halvings: ε to 1e-16).
+        let (mut lo, mut hi) = (0.0_f64, 0.05_f64);
+        while Section::new(hi).thickness_ratio() < tc {
+            lo = hi;
+            hi *= 2.0;
+            if hi > 1e4 {
+                return Err(GeometryError::Numerical {
+                    what: format!("no Joukowski profile has t/c = {tc}"),
+                });
+            }
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if Section::new(mid).thickness_ratio() < tc {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok(Section::new(0.5 * (lo + hi)))
+    }
+
+    /// Chord in the Z plane: 2 + (1+2ε) + 1/(1+2ε).
+    pub fn chord_map(&self) -> f64 {
+        self.chord
+    }
+
+    /// ζ(φ) on the top surface, as (re, im).
+    #[inline]
+    fn zeta(&self, phi: f64) -> (f64, f64) {
+        let (s, c) = phi.sin_cos();
+        (self.a * c - self.eps, self.a * s)
+    }
+
+    /// The profile point (x/c, y/c) of the top surface at φ.
+    pub fn point(&self, phi: f64) -> (f64, f64) {
+        let (re, im) = self.zeta(phi);
+        let r2 = re * re + im * im;
+        let x = re * (1.0 + 1.0 / r2);
+        let y = im * (1.0 - 1.0 / r2);
+        ((x - self.x_le) / self.chord, y / self.chord)
+    }
+
+    /// Exact max thickness over exact chord: 2 max_φ y(φ) / chord (golden-section search).
+    pub fn thickness_ratio(&self) -> f64 {
+        let f = |phi: f64| self.point(phi).1;
+        // y(φ) is unimodal on (0, π); golden section to 1e-12 in φ
+        let gr = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut lo, mut hi) = (1e-9, std::f64::consts::PI - 1e-9);
+        let mut x1 = hi - gr * (hi - lo);
+        let mut x2 = lo + gr * (hi - lo);
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        while hi - lo > 1e-12 {
+            if f1 < f2 {
+                lo = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = lo + gr * (hi - lo);
+                f2 = f(x2);
+            } else {
+                hi = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = hi - gr * (hi - lo);
+                f1 = f(x1);
+            }
+        }
+        2.0 * f(0.5 * (lo + hi))
+    }
+
+    /// (u/U)² at φ for a stream at angle α_e (Kutta condition at the cusp).
+    #[inline]
+    pub fn speed_squared(&self, phi: f64, alpha_e: f64) -> f64 {
+        let (re, im) = self.zeta(phi);
+        let r2 = re * re + im * im;
+        let p2 = (re + 1.0) * (re + 1.0) + im * im;
+        let c = (0.5 * phi - alpha_e).cos();
+        4.0 * c * c * r2 * r2 / (self.a * self.a * p2)
+    }
+
+    /// d ln(u/U)² / dφ.
+    #[inline]
+    pub fn dlnq_dphi(&self, phi: f64, alpha_e: f64) -> f64 {
+        let (s, c) = phi.sin_cos();
+        let re = self.a * c - self.eps;
+        let im = self.a * s;
+        let r2 = re * re + im * im;
+        let p2 = (re + 1.0) * (re + 1.0) + im * im;
+        let dr2 = 2.0 * self.a * self.eps * s;
+        let dp2 = -2.0 * (1.0 - self.eps) * self.a * s;
+        -(0.5 * phi - alpha_e).tan() + 2.0 * dr2 / r2 - dp2 / p2
+    }
+
+    /// Everything the separation criterion needs at φ, with analytic derivatives.
+    #[inline]
+    pub fn surface(&self, phi: f64, alpha_e: f64) -> SurfacePoint {
+        let (s, c) = phi.sin_cos();
+        let a = self.a;
+        let re = a * c - self.eps;
+        let im = a * s;
+        let r2 = re * re + im * im;
+        let p2 = (re + 1.0) * (re + 1.0) + im * im;
+        let half = 0.5 * phi - alpha_e;
+        let (hs, hc) = half.sin_cos();
+        let q = 4.0 * hc * hc * r2 * r2 / (a * a * p2);
+        let dr2 = 2.0 * a * self.eps * s;
+        let dp2 = -2.0 * (1.0 - self.eps) * a * s;
+        // d ln q / dφ = −tan(φ/2 − α) + 2 r2'/r2 − p2'/p2, written without the tan pole:
+        // q' = q (2 r2'/r2 − p2'/p2) − 4 hs hc r2²/(a² p2)
+        let dq = q * (2.0 * dr2 / r2 - dp2 / p2) - 4.0 * hs * hc * r2 * r2 / (a * a * p2);
+        // x = Re ζ (1 + 1/r2)
+        let x = re * (1.0 + 1.0 / r2);
+        let dx = -a * s * (1.0 + 1.0 / r2) - re * dr2 / (r2 * r2);
+        let xh = (x - self.x_le) / self.chord;
+        let dxh = dx / self.chord;
+        SurfacePoint {
+            x: xh,
+            cp: 1.0 - q,
+            dcp_dx: -dq / dxh,
+            q,
+        }
+    }
+
+    /// φ of the suction peak (the maximum of u on the top surface) for α_e ≥ 0.
+    pub fn suction_peak(&self, alpha_e: f64) -> f64 {
+        // coarse scan, then golden section around the best
+        let n = 256;
+        let pi = std::f64::consts::PI;
+        let mut best = (0usize, f64::MIN);
+        for i in 1..n {
+            let phi = pi * i as f64 / n as f64;
+            let q = self.speed_squared(phi, alpha_e);
+            if q > best.1 {
+                best = (i, q);
+            }
+        }
+        let h = pi / n as f64;
+        let mut lo = (best.0 as f64 - 1.0) * h;
+        let mut hi = ((best.0 + 1) as f64 * h).min(pi);
+        let f = |p: f64| self.speed_squared(p, alpha_e);
+        let gr = 0.5 * (5f64.sqrt() - 1.0);
+        let mut x1 = hi - gr * (hi - lo);
+        let mut x2 = lo + gr * (hi - lo);
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        while hi - lo > 1e-11 {
+            if f1 > f2 {
+                hi = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = hi - gr * (hi - lo);
+                f1 = f(x1);
+            } else {
+                lo = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = lo + gr * (hi - lo);
+                f2 = f(x2);
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Lift coefficient (on the chord) from integrating the exact surface pressure around
+    /// the whole profile: F = −∮ C_p n ds (½ρU² units), lift its component normal to the
+    /// stream. The integrand is smooth and periodic in φ, so the midpoint rule with the
+    /// analytic dZ/dφ converges spectrally.
+    pub fn pressure_lift_coefficient(&self, alpha_e: f64, n: usize) -> f64 {
+        let pi2 = 2.0 * std::f64::consts::PI;
+        let h = pi2 / n as f64;
+        let a = self.a;
+        let (mut fx, mut fy) = (0.0, 0.0);
+        for i in 0..n {
+            let phi = (i as f64 + 0.5) * h;
+            let (s, c) = phi.sin_cos();
+            let re = a * c - self.eps;
+            let im = a * s;
+            let r2 = re * re + im * im;
+            let dr2 = 2.0 * a * self.eps * s;
+            let dx = -a * s * (1.0 + 1.0 / r2) - re * dr2 / (r2 * r2);
+            let dy = a * c * (1.0 - 1.0 / r2) + im * dr2 / (r2 * r2);
+            let cp = 1.0 - self.speed_squared(phi, alpha_e);
+            // counter-clockwise contour: outward normal × ds = (dy, −dx) dφ
+            fx += -cp * dy * h;
+            fy += cp * dx * h;
+        }
+        let lift = -fx * alpha_e.sin() + fy * alpha_e.cos();
+        lift / self.chord
+    }
+
+    /// The exact Kutta–Joukowski lift coefficient of this profile: with the cusp at ζ = 1
+    /// on a circle of radius a centred on the real axis, Γ = 4π U a sin α_e, and
+    /// C_l = ρUΓ/(½ρU² c) = 8π a sin α_e / c.
+    pub fn kutta_lift_coefficient(&self, alpha_e: f64) -> f64 {
+        8.0 * std::f64::consts::PI * self.a * alpha_e.sin() / self.chord
+    }
+}

@@ -1,0 +1,552 @@
+//! The aerodynamic model of van Nierop, Alben & Brenner (PRL 100, 054502, 2008) as pinned
+//! by `MODEL.md`: a pure library (no I/O, no ROS, no clock, no logging).
+//!
+//! Build a [`Model`] once per geometry ([`Model::new`]); then [`Model::evaluate`] answers a
+//! (flow speed, angle of attack) query in about a microsecond, and [`Model::curve`] gives
+//! the whole lift curve at one speed.
+
+pub mod error;
+pub mod joukowski;
+pub mod lift;
+pub mod lifting_line;
+pub mod params;
+pub mod roots;
+pub mod stall;
+pub mod stratford;
+pub mod wing;
+
+pub use error::{check_query, GeometryError, QueryError};
+pub use params::{BumpMode, Bumps, CalibrationMode, Fluid, ModelParams, Numerics, Stall, Wing};
+
+/// Which downwash the sections see (MODEL.md §8, the paper's Fig. 3(b)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Downwash {
+    /// The full lifting-line downwash, including the bumps' non-uniform part (default).
+    #[default]
+    Full,
+    /// g = g_smooth at every station: the spanwise-uniform downwash only (Fig. 3(b), dashed).
+    Uniform,
+}
+
+/// Conditions under which a result was computed but should be read with care (MODEL.md §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Flags {
+    /// The speed was below `stall.speed_floor`: stall was evaluated at the floor.
+    pub below_speed_floor: bool,
+    /// |α| above 30°: outside what the model was built for.
+    pub outside_angle_range: bool,
+    /// The speed was above `numerics.max_speed`: stall was evaluated at that speed.
+    pub above_max_speed: bool,
+}
+
+impl Flags {
+    /// True when no flag is set.
+    pub fn is_clear(&self) -> bool {
+        !(self.below_speed_floor || self.outside_angle_range || self.above_max_speed)
+    }
+}
+
+/// The derived angles of the lift curve at one speed (MODEL.md §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StallSummary {
+    /// α_onset: where the stall fraction first reaches `stall.onset_fraction`, rad.
+    pub alpha_onset: f64,
+    /// α_CLmax: the angle of the largest C_L, rad.
+    pub alpha_clmax: f64,
+    /// The largest C_L.
+    pub cl_max: f64,
+    /// α_full: where the stall fraction reaches `stall.full_fraction`, rad.
+    pub alpha_full: f64,
+}
+
+/// The answer to one (U, α) query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    /// Flow speed U of the query, m/s.
+    pub flow_speed: f64,
+    /// Angle of attack α of the query, rad.
+    pub angle_of_attack: f64,
+    /// Lift L of the full span (both flippers), N; sign of α.
+    pub lift: f64,
+    /// C_L = L / (½ρU²A), A the planform area.
+    pub lift_coefficient: f64,
+    /// Stalled planform area / A, 0…1.
+    pub stall_fraction: f64,
+    /// α_CLmax − |α|, rad.
+    pub stall_margin: f64,
+    /// α_onset − |α|, rad.
+    pub onset_margin: f64,
+    /// Local dC_L/dα at the operating point, 1/rad.
+    pub lift_slope: f64,
+    /// The derived angles at this speed.
+    pub summary: StallSummary,
+    /// The paper's validity number 4πη|α|s/(λ sin θ) at the root (θ = π/2), λ = 4s/k.
+    pub validity_number: f64,
+    /// Read-with-care conditions.
+    pub flags: Flags,
+}
+
+/// One point of a lift curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurvePoint {
+    /// α, rad.
+    pub alpha: f64,
+    /// C_L.
+    pub lift_coefficient: f64,
+    /// Stall fraction, 0…1.
+    pub stall_fraction: f64,
+    /// Lift of the full span, N.
+    pub lift: f64,
+    /// Stall margin α_CLmax − |α|, rad.
+    pub stall_margin: f64,
+    /// Onset margin α_onset − |α|, rad.
+    pub onset_margin: f64,
+}
+
+/// A lift curve C_L(α), stall fraction(α) at one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// Flow speed, m/s.
+    pub flow_speed: f64,
+    /// The points, in the order of the angles asked for.
+    pub points: Vec<CurvePoint>,
+    /// Derived angles at this speed.
+    pub summary: StallSummary,
+    /// Flags of the speed (angle flags are per point and not kept here).
+    pub flags: Flags,
+}
+
+/// Number of speed-table nodes per unit of ln U (the table is uniform in ln U between the
+/// speed floor and `numerics.max_speed`). 4.5 per unit (26 nodes for 0.05…20 m/s) keeps the
+/// cubic interpolation error of the stall angles below 1e-6 rad (tests/model_fast_path.rs).
+pub const TABLE_NODES_PER_LN: f64 = 4.5;
+
+/// A built model: the geometry-only work done, ready for per-cycle queries.
+///
+/// Built by [`Model::new`]: the lifting line is solved, the stations and their exact
+/// Joukowski sections are set up, and a table of per-station stall angles (and the derived
+/// angles) is computed at speeds uniform in ln U from the speed floor to
+/// `numerics.max_speed`. [`Model::evaluate`] interpolates that table (4-point Lagrange in
+/// ln U) and sums the stations: no separation search at query time.
+/// [`Model::evaluate_direct`] does a fresh separation search at every station instead; the
+/// two agree within 1e-4 in C_L and stall fraction and 0.01° in the derived angles.
+#[derive(Debug, Clone)]
+pub struct Model {
+    params: ModelParams,
+    downwash: Downwash,
+    wing: wing::Stations,
+    /// α_e of the smooth wing at α_cal.
+    alpha_e_cal: f64,
+    /// Fixed-speed mode: thresholds x_crit per station (speed-independent).
+    fixed_x_crit: Option<Vec<f64>>,
+    table: SpeedTable,
+    validity_per_alpha: f64,
+}
+
+#[derive(Debug, Clone)]
+struct SpeedTable {
+    ln_lo: f64,
+    step: f64,
+    nodes: usize,
+    /// Edges per station per node: index j * nodes + m.
+    edges: Vec<lift::Edges>,
+    summaries: Vec<StallSummary>,
+}
+
+impl SpeedTable {
+    /// Stencil start and the 4 Lagrange weights for speed `u` (inside the table).
+    #[inline]
+    fn weights(&self, u: f64) -> (usize, [f64; 4]) {
+        let x = (u.ln() - self.ln_lo) / self.step;
+        let i = (x.floor() as isize).clamp(0, self.nodes as isize - 2) as usize;
+        let base = i.saturating_sub(1).min(self.nodes - 4);
+        let t = x - base as f64;
+        let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
+        let w1 = t * (t - 2.0) * (t - 3.0) / 2.0;
+        let w2 = -t * (t - 1.0) * (t - 3.0) / 2.0;
+        let w3 = t * (t - 1.0) * (t - 2.0) / 6.0;
+        (base, [w0, w1, w2, w3])
+    }
+
+    fn speed(&self, m: usize) -> f64 {
+        (self.ln_lo + self.step * m as f64).exp()
+    }
+}
+
+impl Model {
+    /// Validates `params` and builds the model (lifting line, sections, speed table).
+    pub fn new(params: &ModelParams) -> Result<Self, GeometryError> {
+        Self::with_downwash(params, Downwash::Full)
+    }
+
+    /// As [`Model::new`] with a choice of downwash.
+    pub fn with_downwash(params: &ModelParams, downwash: Downwash) -> Result<Self, GeometryError> {
+        params.validate()?;
+        let wing = wing::build(params, downwash)?;
+        let alpha_e_cal = params.stall.calibration_angle * wing.g_smooth;
+        let mut model = Model {
+            params: params.clone(),
+            downwash,
+            wing,
+            alpha_e_cal,
+            fixed_x_crit: None,
+            table: SpeedTable {
+                ln_lo: 0.0,
+                step: 1.0,
+                nodes: 0,
+                edges: Vec::new(),
+                summaries: Vec::new(),
+            },
+            validity_per_alpha: 0.0,
+        };
+        if params.stall.calibration_mode == CalibrationMode::FixedSpeed {
+            let u = params.stall.calibration_speed;
+            model.fixed_x_crit = Some(model.map_stations(|_, st| model.x_crit(st, u)));
+        }
+        let eta = params.bumps.amplitude.abs();
+        let ksum: f64 = params
+            .bumps
+            .modes
+            .iter()
+            .map(|m| m.coefficient.abs() * m.wavenumber as f64)
+            .sum();
+        model.validity_per_alpha = std::f64::consts::PI * eta * ksum;
+        model.table = model.build_table();
+        Ok(model)
+    }
+
+    /// Applies `f` to every station, on all cores (plain scoped threads; no I/O).
+    fn map_stations<F>(&self, f: F) -> Vec<f64>
+    where
+        F: Fn(usize, &wing::Station) -> f64 + Sync,
+    {
+        let st = &self.wing.stations;
+        let threads = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+            .min(8);
+        if threads <= 1 || st.len() < 64 {
+            return st.iter().enumerate().map(|(j, s)| f(j, s)).collect();
+        }
+        let mut out = vec![0.0; st.len()];
+        // interleaved chunks balance the cost of the tips against the root
+        std::thread::scope(|scope| {
+            let f = &f;
+            let handles: Vec<_> = (0..threads)
+                .map(|t| {
+                    scope.spawn(move || {
+                        (t..st.len())
+                            .step_by(threads)
+                            .map(|j| (j, f(j, &st[j])))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            for h in handles {
+                for (j, v) in h.join().unwrap_or_default() {
+                    out[j] = v;
+                }
+            }
+        });
+        out
+    }
+
+    /// x_crit of a station: x_s/c of the smooth wing's section at the same θ at α_e,cal and
+    /// speed `u`.
+    fn x_crit(&self, st: &wing::Station, u: f64) -> f64 {
+        stall::x_s(
+            &self.wing.smooth_section,
+            st.smooth_chord,
+            self.alpha_e_cal,
+            u,
+            self.params.fluid.kinematic_viscosity,
+        )
+    }
+
+    /// Per-station stall angles at speed `u` (a fresh separation search at every station),
+    /// starting each search from `guess` (α_st per station) or from α_cal.
+    fn stall_angles_at(&self, u: f64, guess: Option<&[f64]>) -> Vec<f64> {
+        let nu = self.params.fluid.kinematic_viscosity;
+        self.map_stations(|j, st| {
+            let x_crit = match &self.fixed_x_crit {
+                Some(x) => x[j],
+                None => self.x_crit(st, u),
+            };
+            let g0 = match guess {
+                Some(gs) if gs[j] > 0.0 && gs[j] < stall::NEVER => gs[j] * st.g,
+                _ => self.alpha_e_cal,
+            };
+            let pr = stall::StallProblem {
+                section: &st.section,
+                chord: st.chord,
+                g: st.g,
+                x_crit,
+                speed: u,
+                nu,
+            };
+            stall::stall_angle(&pr, g0).alpha
+        })
+    }
+
+    fn build_table(&self) -> SpeedTable {
+        let lo = self.params.stall.speed_floor.ln();
+        let hi = self.params.numerics.max_speed.ln();
+        let nodes = (((hi - lo) * TABLE_NODES_PER_LN).ceil() as usize + 1).max(4);
+        let step = (hi - lo) / (nodes - 1) as f64;
+        let n_st = self.wing.stations.len();
+        let mut edges = vec![lift::Edges::default(); n_st * nodes];
+        let mut summaries = Vec::with_capacity(nodes);
+        let mut prev: Option<Vec<f64>> = None;
+        for m in 0..nodes {
+            let u = (lo + step * m as f64).exp();
+            let a = self.stall_angles_at(u, prev.as_deref());
+            let e = lift::edges_from(&a);
+            summaries.push(self.summary_of(&e));
+            for (j, ej) in e.into_iter().enumerate() {
+                edges[j * nodes + m] = ej;
+            }
+            prev = Some(a);
+        }
+        SpeedTable {
+            ln_lo: lo,
+            step,
+            nodes,
+            edges,
+            summaries,
+        }
+    }
+
+    fn summary_of(&self, e: &[lift::Edges]) -> StallSummary {
+        lift::summarize(
+            &self.wing.stations,
+            e,
+            self.wing.area,
+            self.params.stall.onset_fraction,
+            self.params.stall.full_fraction,
+        )
+    }
+
+    /// The parameters this model was built from.
+    pub fn params(&self) -> &ModelParams {
+        &self.params
+    }
+
+    /// The downwash choice this model was built with.
+    pub fn downwash(&self) -> Downwash {
+        self.downwash
+    }
+
+    /// Planform area A of the full span, m².
+    pub fn planform_area(&self) -> f64 {
+        self.wing.area
+    }
+
+    /// The attached (unstalled) lift slope 4πs²(1 − b₁)/A, 1/rad.
+    pub fn attached_lift_slope(&self) -> f64 {
+        self.wing.attached_slope
+    }
+
+    /// The lifting-line coefficients b_1..b_N (α = 1).
+    pub fn lifting_line_coefficients(&self) -> &[f64] {
+        &self.wing.b
+    }
+
+    /// g(θ) = α_e/α at θ of the downwash this model uses.
+    pub fn g(&self, theta: f64) -> f64 {
+        match self.downwash {
+            Downwash::Full => lifting_line::g_of(&self.wing.b, theta),
+            Downwash::Uniform => self.wing.g_smooth,
+        }
+    }
+
+    /// The stations (θ, chord, t/c, g, weights, ...). With a symmetric wing only the half
+    /// θ < π/2 is kept, with doubled weights.
+    pub fn stations(&self) -> &[wing::Station] {
+        &self.wing.stations
+    }
+
+    /// Whether only half the span is kept (symmetric wing).
+    pub fn is_folded(&self) -> bool {
+        self.wing.folded
+    }
+
+    /// Number of speed-table nodes.
+    pub fn table_nodes(&self) -> usize {
+        self.table.nodes
+    }
+
+    /// Speeds of the table nodes, m/s.
+    pub fn table_speeds(&self) -> Vec<f64> {
+        (0..self.table.nodes).map(|m| self.table.speed(m)).collect()
+    }
+
+    /// Per-station stall angles α_st(θ_j, U), rad, by a fresh separation search at every
+    /// station (the direct computation).
+    pub fn stall_angles(&self, flow_speed: f64) -> Result<Vec<f64>, QueryError> {
+        check_query(flow_speed, 0.0)?;
+        let (u, _) = self.stall_speed(flow_speed);
+        Ok(self.stall_angles_at(u, None))
+    }
+
+    /// The stall angle of the smooth wing's root section scaled to thickness ratio `tc`
+    /// (thickness t0 kept, chord t0/tc), with the root's threshold, under the smooth
+    /// downwash, at speed `flow_speed`: the paper's Fig. 3(a).
+    pub fn local_stall_angle(&self, tc: f64, flow_speed: f64) -> Result<f64, GeometryError> {
+        let p = &self.params;
+        let section = joukowski::Section::with_thickness_ratio(tc)?;
+        let c0 = p.wing.root_chord;
+        let t0 = p.wing.thickness_ratio * c0;
+        let nu = p.fluid.kinematic_viscosity;
+        let u_crit = match p.stall.calibration_mode {
+            CalibrationMode::CurrentSpeed => flow_speed,
+            CalibrationMode::FixedSpeed => p.stall.calibration_speed,
+        };
+        let x_crit = stall::x_s(&self.wing.smooth_section, c0, self.alpha_e_cal, u_crit, nu);
+        let pr = stall::StallProblem {
+            section: &section,
+            chord: t0 / tc,
+            g: self.wing.g_smooth,
+            x_crit,
+            speed: flow_speed,
+            nu,
+        };
+        Ok(stall::stall_angle(&pr, self.alpha_e_cal).alpha)
+    }
+
+    /// The speed at which stall is evaluated, and the flags of that choice.
+    fn stall_speed(&self, u: f64) -> (f64, Flags) {
+        let floor = self.params.stall.speed_floor;
+        let top = self.params.numerics.max_speed;
+        let flags = Flags {
+            below_speed_floor: u < floor,
+            outside_angle_range: false,
+            above_max_speed: u > top,
+        };
+        (u.clamp(floor, top), flags)
+    }
+
+    fn finish(
+        &self,
+        u: f64,
+        alpha: f64,
+        s: lift::Sums,
+        summary: StallSummary,
+        mut flags: Flags,
+    ) -> Prediction {
+        let a = alpha.abs();
+        flags.outside_angle_range = a > 30f64.to_radians();
+        let q = 0.5 * self.params.fluid.density * u * u;
+        Prediction {
+            flow_speed: u,
+            angle_of_attack: alpha,
+            lift: q * self.wing.area * s.lift_coefficient,
+            lift_coefficient: s.lift_coefficient,
+            stall_fraction: s.stall_fraction,
+            stall_margin: summary.alpha_clmax - a,
+            onset_margin: summary.alpha_onset - a,
+            lift_slope: s.lift_slope,
+            summary,
+            validity_number: self.validity_per_alpha * a,
+            flags,
+        }
+    }
+
+    /// The per-cycle query: lift, C_L, stall fraction, margins and slope at (U, α), from the
+    /// speed table (no separation search). About a microsecond (see `cargo bench`).
+    pub fn evaluate(
+        &self,
+        flow_speed: f64,
+        angle_of_attack: f64,
+    ) -> Result<Prediction, QueryError> {
+        check_query(flow_speed, angle_of_attack)?;
+        let (u, flags) = self.stall_speed(flow_speed);
+        let t = &self.table;
+        let (base, w) = t.weights(u);
+        let a = angle_of_attack.abs();
+        let sgn = if angle_of_attack < 0.0 { -1.0 } else { 1.0 };
+        let mut acc = lift::Accumulator::default();
+        for (j, st) in self.wing.stations.iter().enumerate() {
+            let row = &t.edges[j * t.nodes + base..j * t.nodes + base + 4];
+            let e = lift::Edges {
+                alpha_st: w[0] * row[0].alpha_st
+                    + w[1] * row[1].alpha_st
+                    + w[2] * row[2].alpha_st
+                    + w[3] * row[3].alpha_st,
+                left: w[0] * row[0].left
+                    + w[1] * row[1].left
+                    + w[2] * row[2].left
+                    + w[3] * row[3].left,
+                right: w[0] * row[0].right
+                    + w[1] * row[1].right
+                    + w[2] * row[2].right
+                    + w[3] * row[3].right,
+            };
+            acc.add(st, &e, a, sgn);
+        }
+        let sm = &t.summaries[base..base + 4];
+        let mix = |f: fn(&StallSummary) -> f64| {
+            w[0] * f(&sm[0]) + w[1] * f(&sm[1]) + w[2] * f(&sm[2]) + w[3] * f(&sm[3])
+        };
+        let summary = StallSummary {
+            alpha_onset: mix(|s| s.alpha_onset),
+            alpha_clmax: mix(|s| s.alpha_clmax),
+            cl_max: mix(|s| s.cl_max),
+            alpha_full: mix(|s| s.alpha_full),
+        };
+        Ok(self.finish(
+            flow_speed,
+            angle_of_attack,
+            acc.finish(self.wing.area),
+            summary,
+            flags,
+        ))
+    }
+
+    /// The same query by the direct computation: a fresh separation search at every station
+    /// at this speed, exact derived angles. Tens of milliseconds; for checks and curves.
+    pub fn evaluate_direct(
+        &self,
+        flow_speed: f64,
+        angle_of_attack: f64,
+    ) -> Result<Prediction, QueryError> {
+        check_query(flow_speed, angle_of_attack)?;
+        let (u, flags) = self.stall_speed(flow_speed);
+        let e = lift::edges_from(&self.stall_angles_at(u, None));
+        let s = lift::sums(&self.wing.stations, &e, self.wing.area, angle_of_attack);
+        let summary = self.summary_of(&e);
+        Ok(self.finish(flow_speed, angle_of_attack, s, summary, flags))
+    }
+
+    /// The whole curve C_L(α), stall fraction(α) at one speed, by the direct computation
+    /// (one separation search per station for the whole curve).
+    pub fn curve(&self, flow_speed: f64, alphas: &[f64]) -> Result<Curve, QueryError> {
+        check_query(flow_speed, 0.0)?;
+        for &a in alphas {
+            check_query(flow_speed, a)?;
+        }
+        let (u, flags) = self.stall_speed(flow_speed);
+        let e = lift::edges_from(&self.stall_angles_at(u, None));
+        let summary = self.summary_of(&e);
+        let q = 0.5 * self.params.fluid.density * flow_speed * flow_speed;
+        let points = alphas
+            .iter()
+            .map(|&alpha| {
+                let s = lift::sums(&self.wing.stations, &e, self.wing.area, alpha);
+                CurvePoint {
+                    alpha,
+                    lift_coefficient: s.lift_coefficient,
+                    stall_fraction: s.stall_fraction,
+                    lift: q * self.wing.area * s.lift_coefficient,
+                    stall_margin: summary.alpha_clmax - alpha.abs(),
+                    onset_margin: summary.alpha_onset - alpha.abs(),
+                }
+            })
+            .collect();
+        Ok(Curve {
+            flow_speed,
+            points,
+            summary,
+            flags,
+        })
+    }
+}

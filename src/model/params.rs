@@ -1,0 +1,335 @@
+//! Plain-number inputs of the model: geometry, fluid, stall rule and numerics.
+//!
+//! Everything is SI and radians. The defaults are the humpback flipper of
+//! `MODEL.md` (semi-span 3.6 m, aspect ratio 6.1 per flipper, t/c = 0.23) with the
+//! typical humpback bump amplitude η = 0.06 and wavenumber k = 36.
+
+use super::error::GeometryError;
+
+/// One cosine mode of the chord modulation `S(θ) = Σ s_k cos(kθ)` (MODEL.md §1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BumpMode {
+    /// Wavenumber k in θ (k/2 bumps across the full span). Positive integer.
+    pub wavenumber: u32,
+    /// Coefficient s_k of the mode (dimensionless). The default single mode has 1.
+    pub coefficient: f64,
+}
+
+/// Planform and section geometry of the full wing (two flippers mirrored, −s…s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wing {
+    /// Semi-span s: root to tip of one flipper, m. Positive.
+    pub semi_span: f64,
+    /// Root chord c0 of the smooth elliptic planform, m. Positive.
+    pub root_chord: f64,
+    /// Thickness ratio t0/c0 of the smooth wing (constant along the span); 0 < t/c < 0.5.
+    pub thickness_ratio: f64,
+}
+
+/// Leading-edge bumps: `c(θ) = c0 sin θ (1 + η S(θ))`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bumps {
+    /// Amplitude η relative to the local chord (dimensionless); 0 is the smooth wing.
+    pub amplitude: f64,
+    /// Cosine modes of S(θ). Empty with η = 0 is the smooth wing.
+    pub modes: Vec<BumpMode>,
+}
+
+/// The fluid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fluid {
+    /// Density ρ, kg/m³ (enters the lift in newtons only).
+    pub density: f64,
+    /// Kinematic viscosity ν, m²/s (enters the Stratford criterion through Re).
+    pub kinematic_viscosity: f64,
+}
+
+/// Which speed calibrates the per-station separation thresholds (MODEL.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CalibrationMode {
+    /// Thresholds and sections both at the current flow speed (default): the smooth
+    /// wing stalls at exactly α_cal at every speed.
+    CurrentSpeed,
+    /// Thresholds at [`Stall::calibration_speed`], sections at the current speed: the
+    /// literal Reynolds dependence of Eq. (8).
+    FixedSpeed,
+}
+
+impl CalibrationMode {
+    /// The parameter spelling (`current_speed`, `fixed_speed`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CalibrationMode::CurrentSpeed => "current_speed",
+            CalibrationMode::FixedSpeed => "fixed_speed",
+        }
+    }
+    /// Parses the parameter spelling.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "current_speed" => Some(CalibrationMode::CurrentSpeed),
+            "fixed_speed" => Some(CalibrationMode::FixedSpeed),
+            _ => None,
+        }
+    }
+}
+
+/// The calibrated section-stall rule and the derived angles (MODEL.md §5, §6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stall {
+    /// α_cal: the smooth wing's stall angle, rad (default 12°).
+    pub calibration_angle: f64,
+    /// Which speed the calibration uses.
+    pub calibration_mode: CalibrationMode,
+    /// U_cal, m/s: the calibration speed in `fixed_speed` mode.
+    pub calibration_speed: f64,
+    /// C_l,post: section lift coefficient of a stalled section (default 0.6).
+    pub post_stall_lift_coefficient: f64,
+    /// Stall fraction that defines α_onset (default 0.01).
+    pub onset_fraction: f64,
+    /// Stall fraction that defines α_full (default 0.99).
+    pub full_fraction: f64,
+    /// Speed floor, m/s: below it stall is evaluated at the floor and flagged (default 0.05).
+    pub speed_floor: f64,
+}
+
+/// Discretisation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Numerics {
+    /// Number N of sine modes of the lifting line; 0 picks N = max(8k + 16, 64) (MODEL.md §2).
+    pub modes: usize,
+    /// Number M of cell-centred spanwise stations over θ ∈ (0, π); 0 picks it from k.
+    pub stations: usize,
+    /// Highest flow speed of the per-cycle speed table, m/s (default 20). Above it stall is
+    /// evaluated at this speed and the result is flagged.
+    pub max_speed: f64,
+}
+
+/// Every input of the model. `Default` is the humpback flipper (η = 0.06, k = 36).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelParams {
+    pub wing: Wing,
+    pub bumps: Bumps,
+    pub fluid: Fluid,
+    pub stall: Stall,
+    pub numerics: Numerics,
+}
+
+/// Root chord of the humpback flipper, c0 = 4s/(π·6.1) with s = 3.6 m (MODEL.md table).
+pub fn humpback_root_chord(semi_span: f64) -> f64 {
+    4.0 * semi_span / (std::f64::consts::PI * 6.1)
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams {
+            wing: Wing {
+                semi_span: 3.6,
+                root_chord: humpback_root_chord(3.6),
+                thickness_ratio: 0.23,
+            },
+            bumps: Bumps {
+                amplitude: 0.06,
+                modes: vec![BumpMode {
+                    wavenumber: 36,
+                    coefficient: 1.0,
+                }],
+            },
+            fluid: Fluid {
+                density: 1025.0,
+                kinematic_viscosity: 1.35e-6,
+            },
+            stall: Stall {
+                calibration_angle: 12f64.to_radians(),
+                calibration_mode: CalibrationMode::CurrentSpeed,
+                calibration_speed: 2.6,
+                post_stall_lift_coefficient: 0.6,
+                onset_fraction: 0.01,
+                full_fraction: 0.99,
+                speed_floor: 0.05,
+            },
+            numerics: Numerics {
+                modes: 0,
+                stations: 0,
+                max_speed: 20.0,
+            },
+        }
+    }
+}
+
+impl ModelParams {
+    /// The smooth elliptic wing (η = 0) with the other defaults.
+    pub fn smooth() -> Self {
+        let mut p = Self::default();
+        p.bumps.amplitude = 0.0;
+        p
+    }
+
+    /// The same parameters with one bump mode of wavenumber `k` and amplitude `eta`.
+    pub fn with_bumps(mut self, eta: f64, k: u32) -> Self {
+        self.bumps.amplitude = eta;
+        self.bumps.modes = vec![BumpMode {
+            wavenumber: k,
+            coefficient: 1.0,
+        }];
+        self
+    }
+
+    /// Largest wavenumber among the modes with a non-zero coefficient (0 for a smooth wing).
+    pub fn max_wavenumber(&self) -> u32 {
+        if self.bumps.amplitude == 0.0 {
+            return 0;
+        }
+        self.bumps
+            .modes
+            .iter()
+            .filter(|m| m.coefficient != 0.0)
+            .map(|m| m.wavenumber)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Lifting-line mode count actually used: `numerics.modes`, or N = max(8k + 16, 64).
+    pub fn effective_modes(&self) -> usize {
+        if self.numerics.modes > 0 {
+            self.numerics.modes
+        } else {
+            (8 * self.max_wavenumber() as usize + 16).max(64)
+        }
+    }
+
+    /// Station count actually used: `numerics.stations`, or M = max(24k, 720) rounded up
+    /// to an even number (the convergence tests in `tests/model_convergence.rs` show C_L
+    /// and stall fraction within 1e-4 of a run with four times as many stations).
+    pub fn effective_stations(&self) -> usize {
+        if self.numerics.stations > 0 {
+            self.numerics.stations
+        } else {
+            let m = (24 * self.max_wavenumber() as usize).max(720);
+            m + (m % 2)
+        }
+    }
+
+    /// Checks every bound; the error names the parameter and the bound.
+    pub fn validate(&self) -> Result<(), GeometryError> {
+        fn positive(name: &'static str, v: f64) -> Result<(), GeometryError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(GeometryError::OutOfRange {
+                    name,
+                    value: v,
+                    bound: "must be finite and > 0",
+                })
+            }
+        }
+        positive("wing.semi_span", self.wing.semi_span)?;
+        positive("wing.root_chord", self.wing.root_chord)?;
+        let tc = self.wing.thickness_ratio;
+        if !(tc.is_finite() && tc > 0.0 && tc < 0.5) {
+            return Err(GeometryError::OutOfRange {
+                name: "wing.thickness_ratio",
+                value: tc,
+                bound: "must satisfy 0 < t/c < 0.5",
+            });
+        }
+        let eta = self.bumps.amplitude;
+        if !eta.is_finite() {
+            return Err(GeometryError::OutOfRange {
+                name: "bumps.amplitude",
+                value: eta,
+                bound: "must be finite",
+            });
+        }
+        for m in &self.bumps.modes {
+            if m.wavenumber == 0 {
+                return Err(GeometryError::OutOfRange {
+                    name: "bumps.wavenumber",
+                    value: 0.0,
+                    bound: "must be a positive integer",
+                });
+            }
+            if !m.coefficient.is_finite() {
+                return Err(GeometryError::OutOfRange {
+                    name: "bumps.coefficient",
+                    value: m.coefficient,
+                    bound: "must be finite",
+                });
+            }
+        }
+        let sum: f64 = self.bumps.modes.iter().map(|m| m.coefficient.abs()).sum();
+        if eta.abs() * sum >= 1.0 {
+            return Err(GeometryError::OutOfRange {
+                name: "bumps.amplitude",
+                value: eta,
+                bound: "|η|·Σ|s_k| must be < 1 so that the chord stays positive everywhere",
+            });
+        }
+        positive("fluid.density", self.fluid.density)?;
+        positive("fluid.kinematic_viscosity", self.fluid.kinematic_viscosity)?;
+        let a = self.stall.calibration_angle;
+        if !(a.is_finite() && a > 0.0 && a < 60f64.to_radians()) {
+            return Err(GeometryError::OutOfRange {
+                name: "stall.calibration_angle",
+                value: a,
+                bound: "must satisfy 0 < α_cal < 60° (1.0472 rad)",
+            });
+        }
+        positive("stall.calibration_speed", self.stall.calibration_speed)?;
+        let cpost = self.stall.post_stall_lift_coefficient;
+        if !(cpost.is_finite() && (0.0..=3.0).contains(&cpost)) {
+            return Err(GeometryError::OutOfRange {
+                name: "stall.post_stall_lift_coefficient",
+                value: cpost,
+                bound: "must satisfy 0 <= C_l,post <= 3",
+            });
+        }
+        let fo = self.stall.onset_fraction;
+        if !(fo.is_finite() && fo > 0.0 && fo < 1.0) {
+            return Err(GeometryError::OutOfRange {
+                name: "stall.onset_fraction",
+                value: fo,
+                bound: "must satisfy 0 < fraction < 1",
+            });
+        }
+        let ff = self.stall.full_fraction;
+        if !(ff.is_finite() && ff > fo && ff < 1.0) {
+            return Err(GeometryError::OutOfRange {
+                name: "stall.full_fraction",
+                value: ff,
+                bound: "must satisfy stall.onset_fraction < fraction < 1",
+            });
+        }
+        positive("stall.speed_floor", self.stall.speed_floor)?;
+        let vmax = self.numerics.max_speed;
+        if !(vmax.is_finite() && vmax > 2.0 * self.stall.speed_floor && vmax <= 1000.0) {
+            return Err(GeometryError::OutOfRange {
+                name: "numerics.max_speed",
+                value: vmax,
+                bound: "must satisfy 2·stall.speed_floor < max_speed <= 1000 m/s",
+            });
+        }
+        if self.numerics.modes != 0 && self.numerics.modes < 2 {
+            return Err(GeometryError::OutOfRange {
+                name: "numerics.modes",
+                value: self.numerics.modes as f64,
+                bound: "must be 0 (automatic) or >= 2",
+            });
+        }
+        if self.numerics.modes > 4096 {
+            return Err(GeometryError::OutOfRange {
+                name: "numerics.modes",
+                value: self.numerics.modes as f64,
+                bound: "must be <= 4096",
+            });
+        }
+        let m = self.numerics.stations;
+        if m != 0 && !(16..=20000).contains(&m) {
+            return Err(GeometryError::OutOfRange {
+                name: "numerics.stations",
+                value: m as f64,
+                bound: "must be 0 (automatic) or 16..=20000",
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,144 @@
+//! Bracketed scalar root finding (Brent's method), used for the separation point and the
+//! per-station stall angles.
+
+/// Why a root could not be found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RootError {
+    /// f(a) and f(b) have the same sign.
+    NotBracketed { fa: f64, fb: f64 },
+    /// A function value was NaN.
+    NotFinite,
+}
+
+/// A root with the number of evaluations spent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Root {
+    pub x: f64,
+    pub evaluations: usize,
+}
+
+/// Brent's method on [a, b] with f(a) = `fa`, f(b) = `fb` of opposite signs (or one zero).
+/// Stops when the bracket is narrower than `tol` (absolute) or after `max_iter`
+/// evaluations, returning the best point. For a discontinuous f it converges to the jump.
+pub fn brent<F: FnMut(f64) -> f64>(
+    mut f: F,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    mut fb: f64,
+    tol: f64,
+    max_iter: usize,
+) -> Result<Root, RootError> {
+    if fa.is_nan() || fb.is_nan() {
+        return Err(RootError::NotFinite);
+    }
+    if fa == 0.0 {
+        return Ok(Root {
+            x: a,
+            evaluations: 0,
+        });
+    }
+    if fb == 0.0 {
+        return Ok(Root {
+            x: b,
+            evaluations: 0,
+        });
+    }
+    if fa.signum() == fb.signum() {
+        return Err(RootError::NotBracketed { fa, fb });
+    }
+    let mut c = a;
+    let mut fc = fa;
+    let mut d = b - a;
+    let mut e = d;
+    let mut evals = 0;
+    loop {
+        if fb.signum() == fc.signum() {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 || evals >= max_iter {
+            return Ok(Root {
+                x: b,
+                evaluations: evals,
+            });
+        }
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            }
+            p = p.abs();
+            let min1 = 3.0 * xm * q - (tol1 * q).abs();
+            let min2 = (e * q).abs();
+            if 2.0 * p < min1.min(min2) {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
+        } else {
+            d = xm;
+            e = d;
+        }
+        a = b;
+        fa = fb;
+        if d.abs() > tol1 {
+            b += d;
+        } else {
+            b += tol1.copysign(xm);
+        }
+        fb = f(b);
+        evals += 1;
+        if fb.is_nan() {
+            return Err(RootError::NotFinite);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_cube_root_of_two_quickly() {
+        let f = |x: f64| x * x * x - 2.0;
+        let r = brent(f, 0.0, 2.0, f(0.0), f(2.0), 1e-14, 100).unwrap();
+        assert!((r.x - 2f64.cbrt()).abs() < 1e-13, "{}", r.x);
+        assert!(r.evaluations < 15, "{} evaluations", r.evaluations);
+    }
+
+    #[test]
+    fn converges_to_a_jump_and_refuses_no_bracket() {
+        let f = |x: f64| if x < 0.3 { 1.0 } else { -1.0 };
+        let r = brent(f, 0.0, 1.0, 1.0, -1.0, 1e-12, 200).unwrap();
+        assert!((r.x - 0.3).abs() < 1e-11);
+        assert!(matches!(
+            brent(f, 0.5, 1.0, -1.0, -1.0, 1e-12, 10),
+            Err(RootError::NotBracketed { .. })
+        ));
+    }
+}

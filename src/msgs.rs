@@ -1,0 +1,89 @@
+//! Rust mirrors of the ROS 2 messages flipper_lift speaks, field for field in `.msg`
+//! order (CDR serialises fields in declaration order, so the order is the wire format).
+//!
+//! Plain serde data: no ROS here. `tests/msg_drift.rs` fails if these drift from
+//! `msg/msg/*.msg`.
+
+use serde::{Deserialize, Serialize};
+
+/// `builtin_interfaces/msg/Time`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Time {
+    pub sec: i32,
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// From nanoseconds since the epoch of the clock (ROS time or sim time).
+    pub fn from_nanos(ns: i64) -> Self {
+        let sec = ns.div_euclid(1_000_000_000);
+        let nanosec = ns.rem_euclid(1_000_000_000) as u32;
+        Time {
+            sec: sec.clamp(i32::MIN as i64, i32::MAX as i64) as i32,
+            nanosec,
+        }
+    }
+    /// To nanoseconds.
+    pub fn to_nanos(self) -> i64 {
+        self.sec as i64 * 1_000_000_000 + self.nanosec as i64
+    }
+}
+
+/// `std_msgs/msg/Header`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Header {
+    pub stamp: Time,
+    pub frame_id: String,
+}
+
+/// `std_msgs/msg/Float64`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Float64 {
+    pub data: f64,
+}
+
+/// `flipper_lift_msgs/msg/LiftPrediction` (see `msg/msg/LiftPrediction.msg` for units).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct LiftPrediction {
+    pub header: Header,
+    pub flow_speed: f64,
+    pub angle_of_attack: f64,
+    pub lift: f64,
+    pub lift_coefficient: f64,
+    pub stall_fraction: f64,
+    pub stall_margin: f64,
+    pub onset_margin: f64,
+    pub lift_slope: f64,
+    pub validity_number: f64,
+    pub status: u8,
+    pub status_text: String,
+}
+
+impl LiftPrediction {
+    pub const STATUS_OK: u8 = 0;
+    pub const STATUS_STALE_INPUT: u8 = 1;
+    pub const STATUS_SPEED_BELOW_FLOOR: u8 = 2;
+    pub const STATUS_OUTSIDE_VALIDATED_RANGE: u8 = 3;
+    pub const STATUS_INVALID_INPUT: u8 = 4;
+}
+
+/// `flipper_lift_msgs/msg/LiftCurve` (see `msg/msg/LiftCurve.msg`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct LiftCurve {
+    pub header: Header,
+    pub reference_speed: f64,
+    pub angle_of_attack: Vec<f64>,
+    pub lift_coefficient: Vec<f64>,
+    pub stall_fraction: Vec<f64>,
+    pub alpha_onset: f64,
+    pub alpha_clmax: f64,
+    pub cl_max: f64,
+    pub alpha_full: f64,
+}
+
+/// ROS type names as they appear in the .msg world and on DDS.
+pub mod type_names {
+    pub const LIFT_PREDICTION: &str = "flipper_lift_msgs/msg/LiftPrediction";
+    pub const LIFT_CURVE: &str = "flipper_lift_msgs/msg/LiftCurve";
+    pub const FLOAT64: &str = "std_msgs/msg/Float64";
+}

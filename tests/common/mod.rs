@@ -1,0 +1,121 @@
+//! Support shared by the integration tests: the node binary, the Python peers, DDS domains.
+//!
+//! Every test that speaks DDS must run inside a loopback-only network namespace
+//! (`scripts/test-all.sh` and `.ci/run` do that); [`assert_isolated`] refuses otherwise.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicU16, Ordering};
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The `flipper_lift` binary built for this test run.
+pub fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_flipper_lift"))
+}
+
+/// Where `scripts/setup-peers.sh` installed the peers (`FLIPPER_LIFT_PEERS` or `./.peers`).
+pub fn peers_prefix() -> PathBuf {
+    std::env::var_os("FLIPPER_LIFT_PEERS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join(".peers"))
+}
+
+/// Environment variables from `<peers>/env.sh` (lines `export K=V`, `${X:+:$X}` tails
+/// expanded against this process's environment).
+pub fn peers_env() -> Vec<(String, String)> {
+    let env_sh = peers_prefix().join("env.sh");
+    let text = std::fs::read_to_string(&env_sh).unwrap_or_else(|e| {
+        panic!(
+            "the Python peers are not installed ({}: {e}); run scripts/setup-peers.sh first \
+             (scripts/test-all.sh does)",
+            env_sh.display()
+        )
+    });
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let Some(rest) = line.trim().strip_prefix("export ") else { continue };
+        let Some((k, v)) = rest.split_once('=') else { continue };
+        let mut v = v.to_string();
+        // expand ${NAME:+:$NAME}
+        while let Some(start) = v.find("${") {
+            let end = start + v[start..].find('}').expect("unbalanced ${ in env.sh");
+            let inner = &v[start + 2..end];
+            let name = inner.split(':').next().unwrap_or("");
+            let rep = match std::env::var(name) {
+                Ok(x) if !x.is_empty() => format!(":{x}"),
+                _ => String::new(),
+            };
+            v.replace_range(start..=end, &rep);
+        }
+        out.push((k.to_string(), v));
+    }
+    out
+}
+
+/// A `python` command of the peers venv with `env.sh` applied and DDS kept on loopback.
+pub fn python() -> Command {
+    let py = peers_prefix().join("venv/bin/python");
+    assert!(
+        py.exists(),
+        "{} missing: run scripts/setup-peers.sh first (scripts/test-all.sh does)",
+        py.display()
+    );
+    let mut c = Command::new(py);
+    for (k, v) in peers_env() {
+        c.env(k, v);
+    }
+    c.env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST");
+    c.env("PYTHONUNBUFFERED", "1");
+    c
+}
+
+/// Path of a Python peer script under `tests/peers/`.
+pub fn peer_script(name: &str) -> PathBuf {
+    root().join("tests/peers").join(name)
+}
+
+static NEXT_DOMAIN: AtomicU16 = AtomicU16::new(0);
+
+/// A DDS domain id not used by any other test of this test binary. Test binaries are
+/// separated by `base` (give each test file its own base, e.g. 10, 30, 50, ...).
+pub fn unique_domain_id(base: u16) -> u16 {
+    let n = NEXT_DOMAIN.fetch_add(1, Ordering::SeqCst);
+    assert!(n < 20, "more than 20 domains requested from one test binary");
+    base + n
+}
+
+/// Panics unless this process is in a network namespace whose only interface is loopback:
+/// DDS multicast must never reach a real network.
+pub fn assert_isolated() {
+    let text = std::fs::read_to_string("/proc/net/dev").expect("read /proc/net/dev");
+    let ifaces: Vec<&str> = text
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next().map(str::trim))
+        .collect();
+    assert!(
+        ifaces.iter().all(|i| *i == "lo"),
+        "DDS tests must run in a loopback-only network namespace (found interfaces {ifaces:?}); \
+         use scripts/test-all.sh or ../shared/bin/isolated"
+    );
+}
+
+/// A fresh temporary directory under the target dir (kept on failure for inspection).
+pub fn temp_dir(tag: &str) -> PathBuf {
+    let base = root().join("target/test-tmp");
+    std::fs::create_dir_all(&base).unwrap();
+    let d = base.join(format!("{tag}-{}-{}", std::process::id(), NEXT_DOMAIN.load(Ordering::SeqCst)));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// True if `p` exists.
+pub fn exists(p: &Path) -> bool {
+    p.exists()
+}
