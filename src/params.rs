@@ -460,3 +460,124 @@ mod tests {
         ));
     }
 }
+
+/// The cycle's parameters, shared by the node and the replay (the node declares more of
+/// its own: QoS, topics, diagnostics).
+pub const CYCLE_PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "cycle.mode",
+        kind: ParamKind::String,
+        unit: "",
+        range: None,
+        choices: &["on_input", "timer"],
+        description: "on_input: a prediction after each new sample of either input (once both arrived); timer: at cycle.rate_hz",
+    },
+    ParamSpec {
+        name: "cycle.rate_hz",
+        kind: ParamKind::Double,
+        unit: "Hz",
+        range: Some((0.1, 10000.0)),
+        choices: &[],
+        description: "prediction rate in timer mode",
+    },
+    ParamSpec {
+        name: "inputs.timeout",
+        kind: ParamKind::Double,
+        unit: "s",
+        range: Some((1e-3, 3600.0)),
+        choices: &[],
+        description: "an input older than this makes the prediction carry the stale status",
+    },
+    ParamSpec {
+        name: "output.frame_id",
+        kind: ParamKind::String,
+        unit: "",
+        range: None,
+        choices: &[],
+        description: "header.frame_id of the predictions",
+    },
+];
+
+/// Default of `cycle.rate_hz`.
+pub const DEFAULT_RATE_HZ: f64 = 100.0;
+
+/// The cycle configuration from (name, value) pairs (names not in [`CYCLE_PARAMS`] are
+/// ignored; later pairs override earlier ones). Starts from `base`.
+pub fn cycle_config(
+    base: &crate::cycle::CycleConfig,
+    assignments: &[(String, ParamValue)],
+) -> Result<crate::cycle::CycleConfig, ParamError> {
+    use crate::cycle::CycleMode;
+    let mut c = base.clone();
+    let mut timer = matches!(c.mode, CycleMode::Timer { .. });
+    let mut rate = match c.mode {
+        CycleMode::Timer { rate_hz } => rate_hz,
+        CycleMode::OnInput => DEFAULT_RATE_HZ,
+    };
+    for (n, v) in assignments {
+        let Some(spec) = find_spec(CYCLE_PARAMS, n) else {
+            continue;
+        };
+        match (spec.name, check_value(spec, v)?) {
+            ("cycle.mode", ParamValue::String(s)) => timer = s == "timer",
+            ("cycle.rate_hz", ParamValue::Double(d)) => rate = d,
+            ("inputs.timeout", ParamValue::Double(d)) => c.timeout = d,
+            ("output.frame_id", ParamValue::String(s)) => c.frame_id = s,
+            _ => {}
+        }
+    }
+    c.mode = if timer {
+        CycleMode::Timer { rate_hz: rate }
+    } else {
+        CycleMode::OnInput
+    };
+    Ok(c)
+}
+
+/// Current value of a cycle parameter.
+pub fn get_cycle_param(c: &crate::cycle::CycleConfig, name: &str) -> Option<ParamValue> {
+    use crate::cycle::CycleMode;
+    Some(match name {
+        "cycle.mode" => ParamValue::String(
+            match c.mode {
+                CycleMode::OnInput => "on_input",
+                CycleMode::Timer { .. } => "timer",
+            }
+            .into(),
+        ),
+        "cycle.rate_hz" => ParamValue::Double(match c.mode {
+            CycleMode::Timer { rate_hz } => rate_hz,
+            CycleMode::OnInput => DEFAULT_RATE_HZ,
+        }),
+        "inputs.timeout" => ParamValue::Double(c.timeout),
+        "output.frame_id" => ParamValue::String(c.frame_id.clone()),
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod cycle_param_tests {
+    use super::*;
+    use crate::cycle::{CycleConfig, CycleMode};
+
+    #[test]
+    fn cycle_params_apply_and_read_back() {
+        let a = vec![
+            ("cycle.mode".to_string(), ParamValue::String("timer".into())),
+            ("cycle.rate_hz".to_string(), ParamValue::Integer(50)),
+            ("inputs.timeout".to_string(), ParamValue::Double(0.25)),
+            ("wing.semi_span".to_string(), ParamValue::Double(1.0)),
+        ];
+        let c = cycle_config(&CycleConfig::default(), &a).unwrap();
+        assert_eq!(c.mode, CycleMode::Timer { rate_hz: 50.0 });
+        assert_eq!(
+            get_cycle_param(&c, "inputs.timeout"),
+            Some(ParamValue::Double(0.25))
+        );
+        let bad = vec![(
+            "cycle.mode".to_string(),
+            ParamValue::String("sometimes".into()),
+        )];
+        assert!(cycle_config(&CycleConfig::default(), &bad).is_err());
+    }
+}
