@@ -1,0 +1,229 @@
+//! `/diagnostics` (`diagnostic_msgs/msg/DiagnosticArray`, 1 Hz): input rates and ages,
+//! cycle time, model status and the validity number (MODEL.md §7).
+//!
+//! Levels: OK; WARN when an input is stale (older than `inputs.timeout`), the last
+//! prediction is below the speed floor or outside the validated range, or the validity
+//! number is >= 1 (the lifting line needs it << 1); ERROR when the last sample was invalid or
+//! the last model rebuild failed; STALE until both inputs have arrived.
+
+use crate::cycle::InputAges;
+use crate::msgs::{Header, LiftPrediction, Time};
+use serde::{Deserialize, Serialize};
+
+/// `diagnostic_msgs/msg/KeyValue`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct KeyValue {
+    pub key: String,
+    pub value: String,
+}
+
+/// `diagnostic_msgs/msg/DiagnosticStatus`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    pub level: u8,
+    pub name: String,
+    pub message: String,
+    pub hardware_id: String,
+    pub values: Vec<KeyValue>,
+}
+
+impl DiagnosticStatus {
+    pub const OK: u8 = 0;
+    pub const WARN: u8 = 1;
+    pub const ERROR: u8 = 2;
+    pub const STALE: u8 = 3;
+}
+
+/// `diagnostic_msgs/msg/DiagnosticArray`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    pub header: Header,
+    pub status: Vec<DiagnosticStatus>,
+}
+
+/// What the run loop counts between two diagnostics.
+#[derive(Debug, Clone, Default)]
+pub struct Stats {
+    pub speed_samples: u64,
+    pub aoa_samples: u64,
+    pub predictions: u64,
+    pub cycle_time_sum: f64,
+    pub cycle_time_max: f64,
+    pub cycles: u64,
+    pub last: Option<LiftPrediction>,
+    pub model_error: Option<String>,
+    pub rebuilding: bool,
+    pub model_generation: u64,
+}
+
+impl Stats {
+    /// Records the duration (s) of one cycle computation.
+    pub fn cycle_time(&mut self, dt: f64) {
+        self.cycles += 1;
+        self.cycle_time_sum += dt;
+        self.cycle_time_max = self.cycle_time_max.max(dt);
+    }
+    /// Starts a new window (keeps the last prediction and model status).
+    pub fn reset_window(&mut self) {
+        self.speed_samples = 0;
+        self.aoa_samples = 0;
+        self.predictions = 0;
+        self.cycle_time_sum = 0.0;
+        self.cycle_time_max = 0.0;
+        self.cycles = 0;
+    }
+}
+
+/// The status of the node after a window of `window` seconds.
+pub fn status(
+    name: &str,
+    stats: &Stats,
+    ages: InputAges,
+    timeout: f64,
+    window: f64,
+) -> DiagnosticStatus {
+    let fmt_age = |a: Option<f64>| a.map(|x| format!("{x:.3}")).unwrap_or("never".into());
+    let mut values = vec![
+        kv(
+            "flow_speed rate (Hz)",
+            format!("{:.1}", stats.speed_samples as f64 / window),
+        ),
+        kv(
+            "angle_of_attack rate (Hz)",
+            format!("{:.1}", stats.aoa_samples as f64 / window),
+        ),
+        kv("flow_speed age (s)", fmt_age(ages.flow_speed)),
+        kv("angle_of_attack age (s)", fmt_age(ages.angle_of_attack)),
+        kv(
+            "prediction rate (Hz)",
+            format!("{:.1}", stats.predictions as f64 / window),
+        ),
+        kv(
+            "cycle time mean (us)",
+            if stats.cycles > 0 {
+                format!("{:.1}", 1e6 * stats.cycle_time_sum / stats.cycles as f64)
+            } else {
+                "n/a".into()
+            },
+        ),
+        kv(
+            "cycle time max (us)",
+            format!("{:.1}", 1e6 * stats.cycle_time_max),
+        ),
+        kv("model generation", stats.model_generation.to_string()),
+        kv(
+            "model",
+            if stats.rebuilding {
+                "rebuilding (predictions use the previous geometry)".into()
+            } else {
+                "ready".to_string()
+            },
+        ),
+    ];
+    if let Some(p) = &stats.last {
+        values.push(kv("validity number", format!("{:.4}", p.validity_number)));
+        values.push(kv("last status", format!("{} ({})", p.status, p.status_text)));
+    }
+    let stale = [ages.flow_speed, ages.angle_of_attack]
+        .iter()
+        .any(|a| a.is_some_and(|x| x > timeout));
+    let (level, message) = if let Some(e) = &stats.model_error {
+        (DiagnosticStatus::ERROR, format!("model rebuild failed: {e}"))
+    } else if ages.flow_speed.is_none() || ages.angle_of_attack.is_none() {
+        match &stats.last {
+            Some(p) if p.status == LiftPrediction::STATUS_INVALID_INPUT => {
+                (DiagnosticStatus::ERROR, p.status_text.clone())
+            }
+            _ => (
+                DiagnosticStatus::STALE,
+                "waiting for both inputs (flow_speed, angle_of_attack)".into(),
+            ),
+        }
+    } else if let Some(p) = stats
+        .last
+        .as_ref()
+        .filter(|p| p.status == LiftPrediction::STATUS_INVALID_INPUT)
+    {
+        (DiagnosticStatus::ERROR, p.status_text.clone())
+    } else if stale {
+        (
+            DiagnosticStatus::WARN,
+            format!("stale input: older than inputs.timeout = {timeout} s"),
+        )
+    } else if let Some(p) = stats
+        .last
+        .as_ref()
+        .filter(|p| p.status != LiftPrediction::STATUS_OK)
+    {
+        (DiagnosticStatus::WARN, p.status_text.clone())
+    } else if let Some(p) = stats.last.as_ref().filter(|p| p.validity_number >= 1.0) {
+        (
+            DiagnosticStatus::WARN,
+            format!(
+                "validity number {:.2} >= 1: the lifting line is outside its assumptions",
+                p.validity_number
+            ),
+        )
+    } else {
+        (DiagnosticStatus::OK, "ok".into())
+    };
+    values.sort_by(|a, b| a.key.cmp(&b.key));
+    DiagnosticStatus {
+        level,
+        name: name.to_string(),
+        message,
+        hardware_id: "flipper_lift".into(),
+        values,
+    }
+}
+
+fn kv(k: &str, v: String) -> KeyValue {
+    KeyValue {
+        key: k.to_string(),
+        value: v,
+    }
+}
+
+/// The array published on `/diagnostics`.
+pub fn array(stamp: i64, status: DiagnosticStatus) -> DiagnosticArray {
+    DiagnosticArray {
+        header: Header {
+            stamp: Time::from_nanos(stamp),
+            frame_id: String::new(),
+        },
+        status: vec![status],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn levels() {
+        let mut s = Stats::default();
+        let none = InputAges::default();
+        assert_eq!(status("n", &s, none, 0.5, 1.0).level, DiagnosticStatus::STALE);
+        let fresh = InputAges {
+            flow_speed: Some(0.01),
+            angle_of_attack: Some(0.02),
+        };
+        s.last = Some(LiftPrediction {
+            status: LiftPrediction::STATUS_OK,
+            validity_number: 0.1,
+            ..Default::default()
+        });
+        assert_eq!(status("n", &s, fresh, 0.5, 1.0).level, DiagnosticStatus::OK);
+        let old = InputAges {
+            flow_speed: Some(0.9),
+            ..fresh
+        };
+        assert_eq!(status("n", &s, old, 0.5, 1.0).level, DiagnosticStatus::WARN);
+        s.last = Some(LiftPrediction {
+            status: LiftPrediction::STATUS_INVALID_INPUT,
+            status_text: "invalid input: x".into(),
+            ..Default::default()
+        });
+        assert_eq!(status("n", &s, fresh, 0.5, 1.0).level, DiagnosticStatus::ERROR);
+    }
+}

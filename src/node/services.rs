@@ -1,0 +1,226 @@
+//! The six `rcl_interfaces` parameter services, served by the node itself (ros2-client's
+//! own services answer `describe_parameters` without descriptions or ranges and cannot
+//! validate a whole geometry), with conversions between the wire types and
+//! [`ParamValue`].
+
+use super::params::{all_specs, spec, NodeConfig, READ_ONLY};
+use crate::params::{ParamKind, ParamSpec, ParamValue};
+use ros2_client::parameters::raw;
+use ros2_client::rcl_interfaces::ListParametersResult;
+
+/// Wire value → [`ParamValue`] (only the scalar types the node uses).
+pub fn from_raw(name: &str, v: &raw::ParameterValue) -> Result<ParamValue, String> {
+    Ok(match v.ptype {
+        raw::ParameterType::BOOL => ParamValue::Bool(v.boolean_value),
+        raw::ParameterType::INTEGER => ParamValue::Integer(v.int_value),
+        raw::ParameterType::DOUBLE => ParamValue::Double(v.double_value),
+        raw::ParameterType::STRING => ParamValue::String(v.string_value.clone()),
+        raw::ParameterType::NOT_SET => {
+            return Err(format!(
+                "parameter '{name}' cannot be undeclared (every parameter of flipper_lift is declared)"
+            ))
+        }
+        t => return Err(format!("parameter '{name}': array type {t} is not used by flipper_lift")),
+    })
+}
+
+/// [`ParamValue`] → wire value.
+pub fn to_raw(v: Option<&ParamValue>) -> raw::ParameterValue {
+    let mut r = raw::ParameterValue {
+        ptype: raw::ParameterType::NOT_SET,
+        boolean_value: false,
+        int_value: 0,
+        double_value: 0.0,
+        string_value: String::new(),
+        byte_array: vec![],
+        bool_array: vec![],
+        int_array: vec![],
+        double_array: vec![],
+        string_array: vec![],
+    };
+    match v {
+        None => {}
+        Some(ParamValue::Bool(b)) => {
+            r.ptype = raw::ParameterType::BOOL;
+            r.boolean_value = *b;
+        }
+        Some(ParamValue::Integer(i)) => {
+            r.ptype = raw::ParameterType::INTEGER;
+            r.int_value = *i;
+        }
+        Some(ParamValue::Double(d)) => {
+            r.ptype = raw::ParameterType::DOUBLE;
+            r.double_value = *d;
+        }
+        Some(ParamValue::String(s)) => {
+            r.ptype = raw::ParameterType::STRING;
+            r.string_value = s.clone();
+        }
+    }
+    r
+}
+
+fn type_code(k: ParamKind) -> u8 {
+    match k {
+        ParamKind::Bool => raw::ParameterType::BOOL,
+        ParamKind::Integer => raw::ParameterType::INTEGER,
+        ParamKind::Double => raw::ParameterType::DOUBLE,
+        ParamKind::String => raw::ParameterType::STRING,
+    }
+}
+
+/// The descriptor of a parameter: description (with unit), choices, range, read-only.
+pub fn describe(name: &str) -> raw::ParameterDescriptor {
+    let Some(s) = spec(name) else {
+        return raw::ParameterDescriptor {
+            name: name.to_string(),
+            r#type: raw::ParameterType::NOT_SET,
+            description: "unknown parameter".into(),
+            additional_constraints: String::new(),
+            read_only: true,
+            dynamic_typing: false,
+            floating_point_range: vec![],
+            integer_range: vec![],
+        };
+    };
+    descriptor(s)
+}
+
+fn descriptor(s: &ParamSpec) -> raw::ParameterDescriptor {
+    let description = if s.unit.is_empty() {
+        s.description.to_string()
+    } else {
+        format!("{} [{}]", s.description, s.unit)
+    };
+    let additional_constraints = if s.choices.is_empty() {
+        String::new()
+    } else {
+        format!("one of: {}", s.choices.join(", "))
+    };
+    let (mut fr, mut ir) = (vec![], vec![]);
+    if let Some((lo, hi)) = s.range {
+        match s.kind {
+            ParamKind::Double => fr.push(raw::FloatingPointRange {
+                from_value: lo,
+                to_value: hi,
+                step: 0.0,
+            }),
+            ParamKind::Integer => ir.push(raw::IntegerRange {
+                from_value: lo as i64,
+                to_value: hi as i64,
+                step: 1,
+            }),
+            _ => {}
+        }
+    }
+    raw::ParameterDescriptor {
+        name: s.name.to_string(),
+        r#type: type_code(s.kind),
+        description,
+        additional_constraints,
+        read_only: READ_ONLY.contains(&s.name),
+        dynamic_typing: false,
+        floating_point_range: fr,
+        integer_range: ir,
+    }
+}
+
+/// The type codes of `names` (NOT_SET for unknown names).
+pub fn types(names: &[String]) -> Vec<u8> {
+    names
+        .iter()
+        .map(|n| spec(n).map(|s| type_code(s.kind)).unwrap_or(0))
+        .collect()
+}
+
+/// The values of `names` (NOT_SET for unknown names).
+pub fn values(cfg: &NodeConfig, names: &[String]) -> Vec<raw::ParameterValue> {
+    names.iter().map(|n| to_raw(cfg.get(n).as_ref())).collect()
+}
+
+/// `list_parameters` with rclcpp's semantics (prefixes, depth).
+pub fn list(prefixes: &[String], depth: u64) -> ListParametersResult {
+    let within = |s: &str| depth == 0 || (s.matches('.').count() as u64) < depth;
+    let mut names = Vec::new();
+    let mut out_prefixes: Vec<String> = Vec::new();
+    for s in all_specs() {
+        let name = s.name;
+        let all = prefixes.is_empty() && within(name);
+        let pm = prefixes.iter().any(|p| {
+            name == p
+                || name
+                    .strip_prefix(p.as_str())
+                    .and_then(|r| r.strip_prefix('.'))
+                    .is_some_and(|r| within(&format!(".{r}")))
+        });
+        if all || pm {
+            names.push(name.to_string());
+            if let Some((ns, _)) = name.rsplit_once('.') {
+                if !out_prefixes.iter().any(|p| p == ns) {
+                    out_prefixes.push(ns.to_string());
+                }
+            }
+        }
+    }
+    ListParametersResult {
+        names,
+        prefixes: out_prefixes,
+    }
+}
+
+/// Checks a requested change and returns the new configuration, or the reason of the
+/// refusal (read-only, undeclared, wrong type, out of range, invalid geometry).
+pub fn check_set(
+    cfg: &NodeConfig,
+    params: &[(String, raw::ParameterValue)],
+) -> Result<NodeConfig, String> {
+    let mut a = Vec::new();
+    for (n, v) in params {
+        if spec(n).is_none() {
+            return Err(format!("parameter '{n}' is not declared by flipper_lift"));
+        }
+        let pv = from_raw(n, v)?;
+        if READ_ONLY.contains(&n.as_str()) {
+            if cfg.get(n).as_ref() == Some(&pv) {
+                continue;
+            }
+            return Err(format!(
+                "parameter '{n}' is read-only: it shapes DDS endpoints and is set at start (--ros-args -p {n}:=...)"
+            ));
+        }
+        a.push((n.clone(), pv));
+    }
+    cfg.with(&a).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn describe_has_description_unit_and_range() {
+        let d = describe("wing.semi_span");
+        assert!(d.description.contains("[m]"), "{}", d.description);
+        assert_eq!(d.floating_point_range.len(), 1);
+        assert_eq!(describe("bumps.wavenumber").integer_range.len(), 1);
+        assert!(describe("inputs.reliability").read_only);
+        assert!(describe("stall.calibration_mode")
+            .additional_constraints
+            .contains("fixed_speed"));
+    }
+
+    #[test]
+    fn set_checks() {
+        let c = NodeConfig::default();
+        let v = |p: &ParamValue| to_raw(Some(p));
+        assert!(check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::Double(2.0)))]).is_ok());
+        let e = check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::String("x".into())))])
+            .unwrap_err();
+        assert!(e.contains("type"), "{e}");
+        let e = check_set(&c, &[("output.depth".into(), v(&ParamValue::Integer(3)))]).unwrap_err();
+        assert!(e.contains("read-only"), "{e}");
+        let l = list(&[], 0);
+        assert!(l.names.iter().any(|n| n == "use_sim_time"));
+        assert!(l.prefixes.iter().any(|p| p == "wing"));
+    }
+}

@@ -1,0 +1,259 @@
+//! Support for the node's topic-level tests: the node as a child process (killed on drop)
+//! and a Rust ros2-client peer. Every user must call `common::assert_isolated()` first.
+#![allow(dead_code)]
+
+use flipper_lift::msgs::{Float64, LiftCurve, LiftPrediction};
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+use ros2_client::{
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
+    Subscription,
+};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[path = "../common/mod.rs"]
+pub mod common;
+
+/// The node process; SIGKILLed on drop if still running.
+pub struct NodeProc {
+    pub child: Child,
+    pub log: PathBuf,
+}
+
+impl NodeProc {
+    /// Starts `flipper_lift node --ros-args ARGS` on `domain`, loopback only.
+    pub fn start(domain: u16, args: &[&str]) -> NodeProc {
+        Self::start_cmd(domain, &[&["node", "--ros-args"], args].concat())
+    }
+
+    /// Starts `flipper_lift ARGS...` on `domain`.
+    pub fn start_cmd(domain: u16, args: &[&str]) -> NodeProc {
+        let dir = common::root().join("target/test-tmp");
+        std::fs::create_dir_all(&dir).expect("test-tmp");
+        let log = dir.join(format!("node-{}-{domain}.log", std::process::id()));
+        let f = std::fs::File::create(&log).expect("log file");
+        let child = Command::new(common::bin())
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .env_remove("ROS_LOCALHOST_ONLY")
+            .stdout(Stdio::null())
+            .stderr(f)
+            .spawn()
+            .expect("start the node");
+        NodeProc { child, log }
+    }
+
+    pub fn log_text(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    pub fn is_running(&mut self) -> bool {
+        matches!(self.child.try_wait(), Ok(None))
+    }
+
+    /// Sends a signal (`TERM`, `INT`) and waits up to `timeout` for the exit status.
+    pub fn signal_and_wait(&mut self, sig: &str, timeout: Duration) -> Option<std::process::ExitStatus> {
+        let _ = Command::new("kill")
+            .arg(format!("-{sig}"))
+            .arg(self.child.id().to_string())
+            .status();
+        let t0 = Instant::now();
+        while t0.elapsed() < timeout {
+            if let Ok(Some(s)) = self.child.try_wait() {
+                return Some(s);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        None
+    }
+}
+
+impl Drop for NodeProc {
+    fn drop(&mut self) {
+        if self.is_running() {
+            let _ = self.child.kill();
+        }
+        let _ = self.child.wait();
+    }
+}
+
+pub fn reliable(depth: usize) -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability(Reliability::Reliable {
+            when_full: WhenFull::Wait(Duration::from_millis(100)),
+        })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth })
+}
+
+pub fn best_effort(depth: usize) -> QosProfile {
+    reliable(depth).reliability(Reliability::BestEffort)
+}
+
+pub fn latched() -> QosProfile {
+    reliable(1).durability(Durability::TransientLocal)
+}
+
+/// A Rust ros2-client peer on `domain`, loopback only.
+pub struct Peer {
+    pub node: Node,
+}
+
+impl Peer {
+    pub fn new(domain: u16, name: &str) -> Peer {
+        let dp = rustdds::DomainParticipantBuilder::new(domain)
+            .with_only_networks([std::net::Ipv4Addr::LOCALHOST])
+            .build()
+            .expect("participant");
+        let ctx = Context::from_domain_participant(dp).expect("context");
+        let node = ctx
+            .new_node(
+                NodeName::new("/", name).expect("name"),
+                NodeOptions::new().enable_rosout(false).start_parameter_services(false),
+            )
+            .expect("node");
+        Peer { node }
+    }
+
+    pub fn publisher<T: Serialize>(&mut self, topic: &str, pkg: &str, ty: &str, q: QosProfile) -> Publisher<T> {
+        let t = self
+            .node
+            .create_topic(&Name::parse(topic).expect("topic"), MessageTypeName::new(pkg, ty), &q)
+            .expect("topic");
+        self.node.create_publisher(&t, Some(q)).expect("publisher")
+    }
+
+    pub fn subscription<T: DeserializeOwned + 'static>(
+        &mut self,
+        topic: &str,
+        pkg: &str,
+        ty: &str,
+        q: QosProfile,
+    ) -> Subscription<T> {
+        let t = self
+            .node
+            .create_topic(&Name::parse(topic).expect("topic"), MessageTypeName::new(pkg, ty), &q)
+            .expect("topic");
+        self.node.create_subscription(&t, Some(q)).expect("subscription")
+    }
+
+    pub fn float_pub(&mut self, topic: &str, q: QosProfile) -> Publisher<Float64> {
+        self.publisher(topic, "std_msgs", "Float64", q)
+    }
+
+    pub fn prediction_sub(&mut self, topic: &str) -> Subscription<LiftPrediction> {
+        self.subscription(topic, "flipper_lift_msgs", "LiftPrediction", reliable(1000))
+    }
+
+    pub fn curve_sub(&mut self, topic: &str) -> Subscription<LiftCurve> {
+        self.subscription(topic, "flipper_lift_msgs", "LiftCurve", latched())
+    }
+}
+
+/// The next message on `sub` within `timeout`.
+pub fn recv<T: DeserializeOwned + 'static>(sub: &Subscription<T>, timeout: Duration) -> Option<T> {
+    let t0 = Instant::now();
+    while t0.elapsed() < timeout {
+        match sub.take() {
+            Ok(Some((m, _))) => return Some(m),
+            Ok(None) => std::thread::sleep(Duration::from_micros(500)),
+            Err(e) => panic!("receive error: {e:?}"),
+        }
+    }
+    None
+}
+
+/// Every message on `sub` during `d`.
+pub fn drain<T: DeserializeOwned + 'static>(sub: &Subscription<T>, d: Duration) -> Vec<T> {
+    let t0 = Instant::now();
+    let mut v = Vec::new();
+    while t0.elapsed() < d {
+        match sub.take() {
+            Ok(Some((m, _))) => v.push(m),
+            _ => std::thread::sleep(Duration::from_micros(500)),
+        }
+    }
+    v
+}
+
+/// Publishes (speed, aoa) every 100 ms until a prediction with these inputs arrives
+/// (DDS matching takes 0.2–3 s and volatile samples sent before that are lost).
+pub fn first_prediction(
+    speed: &Publisher<Float64>,
+    aoa: &Publisher<Float64>,
+    sub: &Subscription<LiftPrediction>,
+    u: f64,
+    a: f64,
+    timeout: Duration,
+) -> LiftPrediction {
+    let t0 = Instant::now();
+    while t0.elapsed() < timeout {
+        let _ = speed.publish(Float64 { data: u });
+        let _ = aoa.publish(Float64 { data: a });
+        if let Some(p) = recv(sub, Duration::from_millis(100)) {
+            if same(p.flow_speed, u) && same(p.angle_of_attack, a) {
+                // flush what the other sends produced
+                let _ = drain(sub, Duration::from_millis(50));
+                return p;
+            }
+        }
+    }
+    panic!("no prediction for ({u}, {a}) within {timeout:?}");
+}
+
+pub fn same(x: f64, y: f64) -> bool {
+    (x - y).abs() <= 1e-12 * y.abs().max(1.0)
+}
+
+/// |a - b| <= tol * max(|b|, 1e-3): relative, with a floor for values near zero.
+pub fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * b.abs().max(1e-3)
+}
+
+/// The default model (what the node builds with no parameters), built once per binary.
+pub fn default_model() -> &'static flipper_lift::model::Model {
+    static M: std::sync::OnceLock<flipper_lift::model::Model> = std::sync::OnceLock::new();
+    M.get_or_init(|| {
+        flipper_lift::model::Model::new(&flipper_lift::model::ModelParams::default())
+            .expect("default model")
+    })
+}
+
+/// Asserts a published prediction equals the library's `Model::evaluate` for its inputs.
+pub fn assert_matches_library(p: &LiftPrediction, m: &flipper_lift::model::Model) {
+    let e = m.evaluate(p.flow_speed, p.angle_of_attack).expect("valid inputs");
+    // same binary code on the same inputs: equal to rounding (1e-9 relative)
+    let tol = 1e-9;
+    for (name, got, want) in [
+        ("lift", p.lift, e.lift),
+        ("lift_coefficient", p.lift_coefficient, e.lift_coefficient),
+        ("stall_fraction", p.stall_fraction, e.stall_fraction),
+        ("stall_margin", p.stall_margin, e.stall_margin),
+        ("onset_margin", p.onset_margin, e.onset_margin),
+        ("lift_slope", p.lift_slope, e.lift_slope),
+        ("validity_number", p.validity_number, e.validity_number),
+    ] {
+        assert!(close(got, want, tol), "{name}: node {got} vs library {want}");
+    }
+}
+
+/// Asserts a lift_curve equals `Model::curve` on the default grid (0..30 deg, 0.5 deg).
+pub fn assert_curve_matches(c: &LiftCurve, m: &flipper_lift::model::Model, reference_speed: f64) {
+    let alphas: Vec<f64> = (0..=60).map(|i| (i as f64 * 0.5).to_radians()).collect();
+    let want = m.curve(reference_speed, &alphas).expect("curve");
+    assert!(same(c.reference_speed, reference_speed));
+    assert_eq!(c.angle_of_attack.len(), alphas.len());
+    for (i, p) in want.points.iter().enumerate() {
+        assert!(close(c.angle_of_attack[i], p.alpha, 1e-12), "alpha[{i}]");
+        assert!(close(c.lift_coefficient[i], p.lift_coefficient, 1e-9), "C_L[{i}]: {} vs {}", c.lift_coefficient[i], p.lift_coefficient);
+        assert!(close(c.stall_fraction[i], p.stall_fraction, 1e-9), "stall_fraction[{i}]");
+    }
+    assert!(close(c.alpha_onset, want.summary.alpha_onset, 1e-9));
+    assert!(close(c.alpha_clmax, want.summary.alpha_clmax, 1e-9));
+    assert!(close(c.cl_max, want.summary.cl_max, 1e-9));
+    assert!(close(c.alpha_full, want.summary.alpha_full, 1e-9));
+}

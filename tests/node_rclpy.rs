@@ -1,0 +1,222 @@
+//! The node with a real rclpy peer (Jazzy from PyPI, Fast DDS, flipper_lift_msgs built from
+//! msg/ by scripts/setup-peers.sh): predictions and lift_curve against the library,
+//! parameters through AsyncParameterClient, sim time from an rclpy /clock publisher, and a
+//! LiftPrediction round trip through rclpy. Fails (does not skip) if the peers are missing.
+//! Run inside a loopback-only namespace: `scripts/test-all.sh`, or
+//! `../shared/bin/isolated env FLIPPER_LIFT_PEERS=... cargo test --offline --test node_rclpy`.
+
+mod node_common;
+use flipper_lift::model::{Model, ModelParams};
+use flipper_lift::msgs::{Header, LiftCurve, LiftPrediction, Time};
+use node_common::common::{assert_isolated, peer_script, python, unique_domain_id};
+use node_common::*;
+use serde_json::Value;
+use std::io::{BufRead, BufReader};
+use std::process::Stdio;
+use std::time::Duration;
+
+const BASE: u16 = 90;
+
+fn domain() -> u16 {
+    assert_isolated();
+    unique_domain_id(BASE)
+}
+
+/// Runs the rclpy peer to completion (bounded) and returns its JSON lines.
+fn run_peer(d: u16, args: &[&str], timeout: Duration) -> Vec<Value> {
+    let mut c = python();
+    c.arg(peer_script("rclpy_peer.py"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    let mut child = c.spawn().expect("start the rclpy peer");
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Ok(Some(_)) = child.try_wait() {
+            break;
+        }
+        if t0.elapsed() > timeout {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().expect("peer output");
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "rclpy peer {args:?} failed ({:?}):\nstdout:\n{text}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text.lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("bad JSON line {l}: {e}")))
+        .collect()
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+fn to_prediction(m: &Value) -> LiftPrediction {
+    let ns = m["stamp_ns"].as_i64().expect("stamp");
+    LiftPrediction {
+        header: Header { stamp: Time::from_nanos(ns), frame_id: m["frame_id"].as_str().unwrap_or("").into() },
+        flow_speed: f(&m["flow_speed"]),
+        angle_of_attack: f(&m["angle_of_attack"]),
+        lift: f(&m["lift"]),
+        lift_coefficient: f(&m["lift_coefficient"]),
+        stall_fraction: f(&m["stall_fraction"]),
+        stall_margin: f(&m["stall_margin"]),
+        onset_margin: f(&m["onset_margin"]),
+        lift_slope: f(&m["lift_slope"]),
+        validity_number: f(&m["validity_number"]),
+        status: m["status"].as_u64().expect("status") as u8,
+        status_text: m["status_text"].as_str().unwrap_or("").into(),
+    }
+}
+
+fn to_curve(m: &Value) -> LiftCurve {
+    let v = |k: &str| m[k].as_array().expect(k).iter().map(f).collect::<Vec<_>>();
+    LiftCurve {
+        header: Header { stamp: Time::default(), frame_id: m["frame_id"].as_str().unwrap_or("").into() },
+        reference_speed: f(&m["reference_speed"]),
+        angle_of_attack: v("angle_of_attack"),
+        lift_coefficient: v("lift_coefficient"),
+        stall_fraction: v("stall_fraction"),
+        alpha_onset: f(&m["alpha_onset"]),
+        alpha_clmax: f(&m["alpha_clmax"]),
+        cl_max: f(&m["cl_max"]),
+        alpha_full: f(&m["alpha_full"]),
+    }
+}
+
+#[test]
+fn rclpy_predictions_and_curve_match_the_library() {
+    let d = domain();
+    let _n = NodeProc::start(d, &[]);
+    let inputs = "2.6,0.1;1.0,0.25;4.0,-0.15;0.03,0.1;2.0,0.6;2.0,nan;-1.0,0.1;2.0,1.6;2.0,0.2";
+    let lines = run_peer(d, &["predict", "/", inputs], Duration::from_secs(90));
+    let m = default_model();
+    let preds: Vec<&Value> = lines.iter().filter(|l| l["kind"] == "prediction").collect();
+    assert_eq!(preds.len(), 9, "{lines:?}");
+    let want_status = [0u8, 0, 0, 2, 3, 4, 4, 4, 0];
+    for (p, want) in preds.iter().zip(want_status) {
+        let msg = to_prediction(&p["msg"]);
+        assert_eq!(msg.status, want, "{p}");
+        for x in [msg.lift, msg.lift_coefficient, msg.stall_fraction, msg.stall_margin, msg.lift_slope] {
+            assert!(x.is_finite(), "NaN-free: {p}");
+        }
+        if want == LiftPrediction::STATUS_INVALID_INPUT {
+            assert!(msg.lift == 0.0 && msg.lift_coefficient == 0.0, "{p}");
+        } else {
+            assert_matches_library(&msg, m);
+        }
+    }
+    let c = lines.iter().find(|l| l["kind"] == "curve").expect("curve line");
+    assert_curve_matches(&to_curve(&c["msg"]), m, 2.6);
+}
+
+#[test]
+fn rclpy_parameters_get_set_describe_and_refusal() {
+    let d = domain();
+    let _n = NodeProc::start(d, &[]);
+    let lines = run_peer(d, &["params", "/flipper_lift"], Duration::from_secs(120));
+    let get = |k: &str| lines.iter().find(|l| l["kind"] == k).unwrap_or_else(|| panic!("no {k} in {lines:?}"));
+    let names: Vec<&str> = get("list")["names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    for n in ["wing.semi_span", "bumps.wavenumber", "cycle.mode", "inputs.timeout", "output.depth", "curve.reference_speed", "use_sim_time"] {
+        assert!(names.contains(&n), "{n} not listed: {names:?}");
+    }
+    let p = ModelParams::default();
+    let vals = get("get")["values"].as_array().unwrap();
+    assert_eq!(vals[0][0], 3); // double
+    assert!(same(f(&vals[0][1]), p.wing.semi_span));
+    assert_eq!(vals[1][0], 2); // integer
+    assert_eq!(vals[1][2].as_i64().unwrap(), p.bumps.modes[0].wavenumber as i64);
+    assert_eq!(vals[2][3], p.stall.calibration_mode.as_str());
+    assert_eq!(vals[3][0], 1);
+    let ds = get("describe")["descriptors"].as_array().unwrap();
+    assert!(ds[0]["description"].as_str().unwrap().contains("[m]"), "{}", ds[0]);
+    assert_eq!(ds[0]["fr"].as_array().unwrap().len(), 1);
+    assert_eq!(ds[1]["ir"].as_array().unwrap().len(), 1);
+    assert_eq!(ds[2]["read_only"], true);
+    for r in get("refusals")["results"].as_array().unwrap() {
+        assert_eq!(r["ok"], false, "{r}");
+        assert!(!r["reason"].as_str().unwrap().is_empty(), "refusal without a reason: {r}");
+    }
+    assert!(same(f(&get("after_refusal")["semi_span"]), p.wing.semi_span), "old value kept");
+    assert_eq!(get("accepted")["result"]["ok"], true);
+    assert!(same(f(&get("get_after")["amplitude"]), 0.0));
+    // the republished curve is the smooth wing's, the first the default geometry's
+    assert_curve_matches(&to_curve(&get("curve0")["msg"]), default_model(), 2.6);
+    let mut smooth = p.clone();
+    smooth.bumps.amplitude = 0.0;
+    let ms = Model::new(&smooth).unwrap();
+    assert_curve_matches(&to_curve(&get("curve1")["msg"]), &ms, 2.6);
+}
+
+#[test]
+fn rclpy_clock_drives_sim_time() {
+    let d = domain();
+    let _n = NodeProc::start(d, &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"]);
+    let lines = run_peer(d, &["simtime"], Duration::from_secs(60));
+    let s = &lines[0];
+    let (lo, hi) = (s["first_clock"].as_i64().unwrap(), s["last_clock"].as_i64().unwrap());
+    let stamps = s["stamps"].as_array().unwrap();
+    assert!(!stamps.is_empty(), "{s}");
+    // before the first /clock arrives the node's time is 0; after that stamps are sim time
+    let sim: Vec<i64> = stamps.iter().map(|v| v.as_i64().unwrap()).filter(|t| *t != 0).collect();
+    assert!(!sim.is_empty(), "{s}");
+    for t in sim {
+        assert!(t >= lo && t <= hi, "stamp {t} outside the published sim time [{lo}, {hi}]");
+    }
+}
+
+#[test]
+fn lift_prediction_round_trips_through_rclpy() {
+    let d = domain();
+    let mut c = python();
+    c.arg(peer_script("rclpy_peer.py"))
+        .args(["echo", "3"])
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null());
+    let mut child = c.spawn().expect("rclpy echo peer");
+    struct Kill(std::process::Child);
+    impl Drop for Kill {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let stdout = child.stdout.take().unwrap();
+    let _k = Kill(child);
+    let mut first = String::new();
+    BufReader::new(stdout).read_line(&mut first).unwrap();
+    assert!(first.contains("echo_ready"), "{first}");
+    let mut peer = Peer::new(d, "rt_peer");
+    let pubr = peer.publisher::<LiftPrediction>("/rt_in", "flipper_lift_msgs", "LiftPrediction", reliable(10));
+    let sub = peer.prediction_sub("/rt_out");
+    let sent = LiftPrediction {
+        header: Header { stamp: Time { sec: 1234, nanosec: 567_890 }, frame_id: "fin_ü".into() },
+        flow_speed: 2.5,
+        angle_of_attack: -0.125,
+        lift: 1234.5678,
+        lift_coefficient: 0.987654321,
+        stall_fraction: 0.25,
+        stall_margin: 0.01,
+        onset_margin: -0.02,
+        lift_slope: 4.4,
+        validity_number: 0.3,
+        status: LiftPrediction::STATUS_OUTSIDE_VALIDATED_RANGE,
+        status_text: "round trip".into(),
+    };
+    let t0 = std::time::Instant::now();
+    let mut back = None;
+    while t0.elapsed() < Duration::from_secs(20) && back.is_none() {
+        pubr.publish(sent.clone()).unwrap();
+        back = recv(&sub, Duration::from_millis(200));
+    }
+    assert_eq!(back.expect("echo from rclpy"), sent);
+}

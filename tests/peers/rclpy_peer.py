@@ -1,0 +1,209 @@
+"""rclpy (Jazzy, Fast DDS) peer of the flipper_lift node, driven by tests/node_rclpy.rs.
+
+Prints one JSON object per line on stdout; the Rust test checks the numbers against the
+library. Modes:
+  predict  NODE_NS INPUTS   publish (U, alpha) pairs "u,a;u,a", print each prediction, then
+                            the lift_curve (transient local, received as a late joiner)
+  params   NODE_FQN         parameter list/get/describe/set/refusal via AsyncParameterClient,
+                            then the republished lift_curve
+  simtime                   publish /clock from 1000 s and inputs, print prediction stamps
+  echo     N                republish N LiftPrediction from /rt_in to /rt_out
+Non-finite floats are printed as strings.
+"""
+import json
+import math
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
+from std_msgs.msg import Float64
+from flipper_lift_msgs.msg import LiftPrediction, LiftCurve
+
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
+
+
+def num(x):
+    return x if math.isfinite(x) else str(x)
+
+
+def out(**kw):
+    print(json.dumps(kw), flush=True)
+
+
+def pred_dict(m):
+    return dict(stamp_ns=m.header.stamp.sec * 10**9 + m.header.stamp.nanosec,
+                frame_id=m.header.frame_id, flow_speed=num(m.flow_speed),
+                angle_of_attack=num(m.angle_of_attack), lift=num(m.lift),
+                lift_coefficient=num(m.lift_coefficient), stall_fraction=num(m.stall_fraction),
+                stall_margin=num(m.stall_margin), onset_margin=num(m.onset_margin),
+                lift_slope=num(m.lift_slope), validity_number=num(m.validity_number),
+                status=m.status, status_text=m.status_text)
+
+
+def curve_dict(c):
+    return dict(reference_speed=c.reference_speed, angle_of_attack=list(c.angle_of_attack),
+                lift_coefficient=list(c.lift_coefficient), stall_fraction=list(c.stall_fraction),
+                alpha_onset=c.alpha_onset, alpha_clmax=c.alpha_clmax, cl_max=c.cl_max,
+                alpha_full=c.alpha_full, frame_id=c.header.frame_id)
+
+
+def spin_until(node, cond, timeout):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        rclpy.spin_once(node, timeout_sec=0.01)
+        if cond():
+            return True
+    return False
+
+
+def wait_future(node, fut, timeout=15.0):
+    rclpy.spin_until_future_complete(node, fut, timeout_sec=timeout)
+    if not fut.done():
+        raise SystemExit("timeout waiting for a service response")
+    return fut.result()
+
+
+def predict(ns, inputs):
+    node = Node('rclpy_peer')
+    pre = '' if ns in ('', '/') else ns
+    sp = node.create_publisher(Float64, pre + '/flow_speed', RELIABLE)
+    ap = node.create_publisher(Float64, pre + '/angle_of_attack', RELIABLE)
+    got = []
+    node.create_subscription(LiftPrediction, pre + '/lift_prediction', got.append, RELIABLE)
+    ok = spin_until(node, lambda: sp.get_subscription_count() > 0 and ap.get_subscription_count() > 0
+                    and node.count_publishers(pre + '/lift_prediction') > 0, 20.0)
+    if not ok:
+        raise SystemExit("the node's subscriptions never matched")
+    time.sleep(0.3)  # reader-side matching of lift_prediction
+    pairs = [tuple(float(x) for x in p.split(',')) for p in inputs.split(';') if p]
+    for (u, a) in pairs:
+        got.clear()
+        sp.publish(Float64(data=u))
+        ap.publish(Float64(data=a))
+
+        def done():
+            return len(got) >= 2 or any(m.flow_speed == u and m.angle_of_attack == a for m in got)
+        if not spin_until(node, done, 10.0):
+            raise SystemExit(f"no prediction for {u}, {a}")
+        spin_until(node, lambda: False, 0.05)
+        out(kind='prediction', input=[num(u), num(a)], msg=pred_dict(got[-1]))
+    curves = []
+    node.create_subscription(LiftCurve, pre + '/lift_curve', curves.append, LATCHED)
+    if not spin_until(node, lambda: curves, 15.0):
+        raise SystemExit("no lift_curve (transient local late joiner)")
+    out(kind='curve', msg=curve_dict(curves[-1]))
+
+
+def params(fqn):
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    node = Node('rclpy_param_peer')
+    curves = []
+    node.create_subscription(LiftCurve, '/lift_curve', curves.append, LATCHED)
+    cl = AsyncParameterClient(node, fqn)
+    if not cl.wait_for_services(timeout_sec=20.0):
+        raise SystemExit("parameter services not found")
+    if not spin_until(node, lambda: curves, 15.0):
+        raise SystemExit("no initial lift_curve")
+    out(kind='curve0', msg=curve_dict(curves[-1]))
+    names = wait_future(node, cl.list_parameters()).result.names
+    out(kind='list', names=list(names))
+    vals = wait_future(node, cl.get_parameters(['wing.semi_span', 'bumps.wavenumber',
+                                                'stall.calibration_mode', 'use_sim_time'])).values
+    out(kind='get', values=[[v.type, v.double_value, v.integer_value, v.string_value, v.bool_value]
+                            for v in vals])
+    ds = wait_future(node, cl.describe_parameters(['wing.semi_span', 'bumps.wavenumber',
+                                                   'inputs.reliability'])).descriptors
+    out(kind='describe', descriptors=[dict(
+        name=d.name, type=d.type, description=d.description, read_only=d.read_only,
+        constraints=d.additional_constraints,
+        fr=[[r.from_value, r.to_value] for r in d.floating_point_range],
+        ir=[[r.from_value, r.to_value] for r in d.integer_range]) for d in ds])
+
+    def set1(p):
+        r = wait_future(node, cl.set_parameters([p])).results[0]
+        return dict(name=p.name, ok=r.successful, reason=r.reason)
+    refusals = [set1(Parameter('wing.semi_span', Parameter.Type.DOUBLE, -1.0)),
+                set1(Parameter('wing.semi_span', Parameter.Type.STRING, 'long')),
+                set1(Parameter('stall.full_fraction', Parameter.Type.DOUBLE, 0.3)),
+                set1(Parameter('output.depth', Parameter.Type.INTEGER, 3)),
+                set1(Parameter('no_such.parameter', Parameter.Type.DOUBLE, 1.0))]
+    out(kind='refusals', results=refusals)
+    after = wait_future(node, cl.get_parameters(['wing.semi_span'])).values[0].double_value
+    out(kind='after_refusal', semi_span=after)
+    n_before = len(curves)
+    acc = set1(Parameter('bumps.amplitude', Parameter.Type.DOUBLE, 0.0))
+    out(kind='accepted', result=acc)
+    if not spin_until(node, lambda: len(curves) > n_before, 30.0):
+        raise SystemExit("lift_curve was not republished after a geometry change")
+    out(kind='curve1', msg=curve_dict(curves[-1]))
+    v = wait_future(node, cl.get_parameters(['bumps.amplitude'])).values[0].double_value
+    out(kind='get_after', amplitude=v)
+
+
+def simtime():
+    from rosgraph_msgs.msg import Clock
+    node = Node('rclpy_clock')
+    cp = node.create_publisher(Clock, '/clock', 10)
+    sp = node.create_publisher(Float64, '/flow_speed', RELIABLE)
+    ap = node.create_publisher(Float64, '/angle_of_attack', RELIABLE)
+    got = []
+    node.create_subscription(LiftPrediction, '/lift_prediction', got.append, RELIABLE)
+    t = 1000 * 10**9
+    t0 = time.monotonic()
+    sent = []
+    while time.monotonic() - t0 < 20.0 and len(got) < 5:
+        c = Clock()
+        c.clock.sec = t // 10**9
+        c.clock.nanosec = t % 10**9
+        cp.publish(c)
+        sp.publish(Float64(data=2.0))
+        ap.publish(Float64(data=0.1))
+        sent.append(t)
+        t += 50_000_000
+        spin_until(node, lambda: False, 0.05)
+    out(kind='simtime', first_clock=sent[0], last_clock=sent[-1],
+        stamps=[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in got],
+        statuses=[m.status for m in got])
+
+
+def echo(n):
+    node = Node('rclpy_echo')
+    pub = node.create_publisher(LiftPrediction, '/rt_out', RELIABLE)
+    count = [0]
+
+    def cb(m):
+        pub.publish(m)
+        count[0] += 1
+    node.create_subscription(LiftPrediction, '/rt_in', cb, RELIABLE)
+    out(kind='echo_ready')
+    spin_until(node, lambda: count[0] >= n, 30.0)
+    spin_until(node, lambda: False, 0.5)
+    out(kind='echo_done', count=count[0])
+
+
+def main():
+    rclpy.init()
+    mode = sys.argv[1]
+    try:
+        if mode == 'predict':
+            predict(sys.argv[2], sys.argv[3])
+        elif mode == 'params':
+            params(sys.argv[2])
+        elif mode == 'simtime':
+            simtime()
+        elif mode == 'echo':
+            echo(int(sys.argv[2]))
+        else:
+            raise SystemExit(f"unknown mode {mode}")
+    finally:
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
