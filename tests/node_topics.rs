@@ -127,7 +127,7 @@ fn sim_time_from_clock_and_timer_mode() {
         &["-p", "use_sim_time:=true", "-p", "cycle.mode:=timer", "-p", "cycle.rate_hz:=10.0", "-p", "inputs.timeout:=1000.0"],
     );
     let mut peer = Peer::new(d, "peer");
-    #[derive(serde::Serialize)]
+    #[derive(serde::Serialize, Debug)]
     struct Clock {
         clock: flipper_lift::msgs::Time,
     }
@@ -162,10 +162,13 @@ fn sim_time_from_clock_and_timer_mode() {
 #[test]
 fn diagnostics_at_1_hz() {
     #[derive(serde::Deserialize, Debug)]
+    #[allow(dead_code)]
     struct Kv { key: String, value: String }
     #[derive(serde::Deserialize, Debug)]
+    #[allow(dead_code)]
     struct St { level: u8, name: String, message: String, hardware_id: String, values: Vec<Kv> }
     #[derive(serde::Deserialize, Debug)]
+    #[allow(dead_code)]
     struct Arr { header: flipper_lift::msgs::Header, status: Vec<St> }
     let d = domain();
     let _n = NodeProc::start(d, &[]);
@@ -181,6 +184,7 @@ fn diagnostics_at_1_hz() {
     let t0 = std::time::Instant::now();
     while t0.elapsed() < 5 * S && ok.is_none() {
         let _ = speed.publish(Float64 { data: 2.0 });
+        let _ = aoa.publish(Float64 { data: 0.1 });
         if let Some(a) = recv(&diag, Duration::from_millis(200)) {
             if a.status[0].level == 0 {
                 ok = Some(a);
