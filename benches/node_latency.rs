@@ -78,8 +78,7 @@ fn relay(domain: u16) {
         &qos(10),
     );
     let sub: Subscription<Float64> = node.create_subscription(&tin, Some(qos(10))).expect("sub");
-    let publ: Publisher<LiftPrediction> =
-        node.create_publisher(&tout, Some(qos(10))).expect("pub");
+    let publ: Publisher<LiftPrediction> = node.create_publisher(&tout, Some(qos(10))).expect("pub");
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

@@ -207,7 +207,10 @@ fn lift_prediction_matches_its_msg() {
     let rust_consts = [
         ("STATUS_OK", LiftPrediction::STATUS_OK),
         ("STATUS_STALE_INPUT", LiftPrediction::STATUS_STALE_INPUT),
-        ("STATUS_SPEED_BELOW_FLOOR", LiftPrediction::STATUS_SPEED_BELOW_FLOOR),
+        (
+            "STATUS_SPEED_BELOW_FLOOR",
+            LiftPrediction::STATUS_SPEED_BELOW_FLOOR,
+        ),
         (
             "STATUS_OUTSIDE_VALIDATED_RANGE",
             LiftPrediction::STATUS_OUTSIDE_VALIDATED_RANGE,
@@ -261,7 +264,13 @@ fn header_and_time_match_ros() {
 #[test]
 fn the_parser_sees_drift() {
     let (f, c) = parse_msg("uint8 A = 1 # x\nfloat64 lift # N\nHeader header\n");
-    assert_eq!(f, vec![("lift".into(), "float64".into()), ("header".into(), "std_msgs/Header".into())]);
+    assert_eq!(
+        f,
+        vec![
+            ("lift".into(), "float64".into()),
+            ("header".into(), "std_msgs/Header".into())
+        ]
+    );
     assert_eq!(c, vec![("A".into(), "uint8".into(), "1".into())]);
     assert_ne!(rust_fields(&LiftPrediction::default()), f);
 }

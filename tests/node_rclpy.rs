@@ -62,7 +62,10 @@ fn f(v: &Value) -> f64 {
 fn to_prediction(m: &Value) -> LiftPrediction {
     let ns = m["stamp_ns"].as_i64().expect("stamp");
     LiftPrediction {
-        header: Header { stamp: Time::from_nanos(ns), frame_id: m["frame_id"].as_str().unwrap_or("").into() },
+        header: Header {
+            stamp: Time::from_nanos(ns),
+            frame_id: m["frame_id"].as_str().unwrap_or("").into(),
+        },
         flow_speed: f(&m["flow_speed"]),
         angle_of_attack: f(&m["angle_of_attack"]),
         lift: f(&m["lift"]),
@@ -80,7 +83,10 @@ fn to_prediction(m: &Value) -> LiftPrediction {
 fn to_curve(m: &Value) -> LiftCurve {
     let v = |k: &str| m[k].as_array().expect(k).iter().map(f).collect::<Vec<_>>();
     LiftCurve {
-        header: Header { stamp: Time::default(), frame_id: m["frame_id"].as_str().unwrap_or("").into() },
+        header: Header {
+            stamp: Time::default(),
+            frame_id: m["frame_id"].as_str().unwrap_or("").into(),
+        },
         reference_speed: f(&m["reference_speed"]),
         angle_of_attack: v("angle_of_attack"),
         lift_coefficient: v("lift_coefficient"),
@@ -105,7 +111,13 @@ fn rclpy_predictions_and_curve_match_the_library() {
     for (p, want) in preds.iter().zip(want_status) {
         let msg = to_prediction(&p["msg"]);
         assert_eq!(msg.status, want, "{p}");
-        for x in [msg.lift, msg.lift_coefficient, msg.stall_fraction, msg.stall_margin, msg.lift_slope] {
+        for x in [
+            msg.lift,
+            msg.lift_coefficient,
+            msg.stall_fraction,
+            msg.stall_margin,
+            msg.lift_slope,
+        ] {
             assert!(x.is_finite(), "NaN-free: {p}");
         }
         if want == LiftPrediction::STATUS_INVALID_INPUT {
@@ -114,7 +126,10 @@ fn rclpy_predictions_and_curve_match_the_library() {
             assert_matches_library(&msg, m);
         }
     }
-    let c = lines.iter().find(|l| l["kind"] == "curve").expect("curve line");
+    let c = lines
+        .iter()
+        .find(|l| l["kind"] == "curve")
+        .expect("curve line");
     assert_curve_matches(&to_curve(&c["msg"]), m, 2.6);
 }
 
@@ -123,9 +138,27 @@ fn rclpy_parameters_get_set_describe_and_refusal() {
     let d = domain();
     let _n = NodeProc::start(d, &[]);
     let lines = run_peer(d, &["params", "/flipper_lift"], Duration::from_secs(120));
-    let get = |k: &str| lines.iter().find(|l| l["kind"] == k).unwrap_or_else(|| panic!("no {k} in {lines:?}"));
-    let names: Vec<&str> = get("list")["names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    for n in ["wing.semi_span", "bumps.wavenumber", "cycle.mode", "inputs.timeout", "output.depth", "curve.reference_speed", "use_sim_time"] {
+    let get = |k: &str| {
+        lines
+            .iter()
+            .find(|l| l["kind"] == k)
+            .unwrap_or_else(|| panic!("no {k} in {lines:?}"))
+    };
+    let names: Vec<&str> = get("list")["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for n in [
+        "wing.semi_span",
+        "bumps.wavenumber",
+        "cycle.mode",
+        "inputs.timeout",
+        "output.depth",
+        "curve.reference_speed",
+        "use_sim_time",
+    ] {
         assert!(names.contains(&n), "{n} not listed: {names:?}");
     }
     let p = ModelParams::default();
@@ -133,19 +166,32 @@ fn rclpy_parameters_get_set_describe_and_refusal() {
     assert_eq!(vals[0][0], 3); // double
     assert!(same(f(&vals[0][1]), p.wing.semi_span));
     assert_eq!(vals[1][0], 2); // integer
-    assert_eq!(vals[1][2].as_i64().unwrap(), p.bumps.modes[0].wavenumber as i64);
+    assert_eq!(
+        vals[1][2].as_i64().unwrap(),
+        p.bumps.modes[0].wavenumber as i64
+    );
     assert_eq!(vals[2][3], p.stall.calibration_mode.as_str());
     assert_eq!(vals[3][0], 1);
     let ds = get("describe")["descriptors"].as_array().unwrap();
-    assert!(ds[0]["description"].as_str().unwrap().contains("[m]"), "{}", ds[0]);
+    assert!(
+        ds[0]["description"].as_str().unwrap().contains("[m]"),
+        "{}",
+        ds[0]
+    );
     assert_eq!(ds[0]["fr"].as_array().unwrap().len(), 1);
     assert_eq!(ds[1]["ir"].as_array().unwrap().len(), 1);
     assert_eq!(ds[2]["read_only"], true);
     for r in get("refusals")["results"].as_array().unwrap() {
         assert_eq!(r["ok"], false, "{r}");
-        assert!(!r["reason"].as_str().unwrap().is_empty(), "refusal without a reason: {r}");
+        assert!(
+            !r["reason"].as_str().unwrap().is_empty(),
+            "refusal without a reason: {r}"
+        );
     }
-    assert!(same(f(&get("after_refusal")["semi_span"]), p.wing.semi_span), "old value kept");
+    assert!(
+        same(f(&get("after_refusal")["semi_span"]), p.wing.semi_span),
+        "old value kept"
+    );
     assert_eq!(get("accepted")["result"]["ok"], true);
     assert!(same(f(&get("get_after")["amplitude"]), 0.0));
     // the republished curve is the smooth wing's, the first the default geometry's
@@ -159,17 +205,30 @@ fn rclpy_parameters_get_set_describe_and_refusal() {
 #[test]
 fn rclpy_clock_drives_sim_time() {
     let d = domain();
-    let _n = NodeProc::start(d, &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"]);
+    let _n = NodeProc::start(
+        d,
+        &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"],
+    );
     let lines = run_peer(d, &["simtime"], Duration::from_secs(60));
     let s = &lines[0];
-    let (lo, hi) = (s["first_clock"].as_i64().unwrap(), s["last_clock"].as_i64().unwrap());
+    let (lo, hi) = (
+        s["first_clock"].as_i64().unwrap(),
+        s["last_clock"].as_i64().unwrap(),
+    );
     let stamps = s["stamps"].as_array().unwrap();
     assert!(!stamps.is_empty(), "{s}");
     // before the first /clock arrives the node's time is 0; after that stamps are sim time
-    let sim: Vec<i64> = stamps.iter().map(|v| v.as_i64().unwrap()).filter(|t| *t != 0).collect();
+    let sim: Vec<i64> = stamps
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .filter(|t| *t != 0)
+        .collect();
     assert!(!sim.is_empty(), "{s}");
     for t in sim {
-        assert!(t >= lo && t <= hi, "stamp {t} outside the published sim time [{lo}, {hi}]");
+        assert!(
+            t >= lo && t <= hi,
+            "stamp {t} outside the published sim time [{lo}, {hi}]"
+        );
     }
 }
 
@@ -196,10 +255,21 @@ fn lift_prediction_round_trips_through_rclpy() {
     BufReader::new(stdout).read_line(&mut first).unwrap();
     assert!(first.contains("echo_ready"), "{first}");
     let mut peer = Peer::new(d, "rt_peer");
-    let pubr = peer.publisher::<LiftPrediction>("/rt_in", "flipper_lift_msgs", "LiftPrediction", reliable(10));
+    let pubr = peer.publisher::<LiftPrediction>(
+        "/rt_in",
+        "flipper_lift_msgs",
+        "LiftPrediction",
+        reliable(10),
+    );
     let sub = peer.prediction_sub("/rt_out");
     let sent = LiftPrediction {
-        header: Header { stamp: Time { sec: 1234, nanosec: 567_890 }, frame_id: "fin_ü".into() },
+        header: Header {
+            stamp: Time {
+                sec: 1234,
+                nanosec: 567_890,
+            },
+            frame_id: "fin_ü".into(),
+        },
         flow_speed: 2.5,
         angle_of_attack: -0.125,
         lift: 1234.5678,

@@ -28,7 +28,10 @@ fn predictions_match_the_library_and_a_late_joiner_gets_lift_curve() {
     let p = first_prediction(&speed, &aoa, &preds, 2.6, 0.1, 30 * S);
     assert_eq!(p.status, LiftPrediction::STATUS_OK, "{}", p.status_text);
     assert_eq!(p.header.frame_id, "fin");
-    assert!(p.header.stamp.sec > 1_600_000_000, "stamp is ROS (system) time");
+    assert!(
+        p.header.stamp.sec > 1_600_000_000,
+        "stamp is ROS (system) time"
+    );
     assert_matches_library(&p, m);
     // on_input: one prediction per new sample, inputs held
     for (u, a) in [(1.5, 0.05), (3.0, -0.2), (2.0, 0.3), (0.7, 0.45)] {
@@ -54,7 +57,14 @@ fn remapping_name_and_namespace() {
     let d = domain();
     let _n = NodeProc::start(
         d,
-        &["-r", "__node:=fin_lift", "-r", "__ns:=/robot", "-r", "flow_speed:=/dvl/speed"],
+        &[
+            "-r",
+            "__node:=fin_lift",
+            "-r",
+            "__ns:=/robot",
+            "-r",
+            "flow_speed:=/dvl/speed",
+        ],
     );
     let mut peer = Peer::new(d, "peer");
     let speed = peer.float_pub("/dvl/speed", reliable(10));
@@ -63,7 +73,10 @@ fn remapping_name_and_namespace() {
     let p = first_prediction(&speed, &aoa, &preds, 2.0, 0.1, 30 * S);
     assert_eq!(p.status, LiftPrediction::STATUS_OK);
     let curves = peer.curve_sub("/robot/lift_curve");
-    assert!(recv(&curves, 10 * S).is_some(), "lift_curve in the namespace");
+    assert!(
+        recv(&curves, 10 * S).is_some(),
+        "lift_curve in the namespace"
+    );
 }
 
 #[test]
@@ -79,7 +92,12 @@ fn stale_and_invalid_inputs_are_reported_and_the_node_keeps_running() {
     std::thread::sleep(Duration::from_millis(600));
     aoa.publish(Float64 { data: 0.12 }).unwrap();
     let p = recv(&preds, 5 * S).expect("prediction");
-    assert_eq!(p.status, LiftPrediction::STATUS_STALE_INPUT, "{}", p.status_text);
+    assert_eq!(
+        p.status,
+        LiftPrediction::STATUS_STALE_INPUT,
+        "{}",
+        p.status_text
+    );
     assert!(p.status_text.contains("flow_speed"), "{}", p.status_text);
     assert_matches_library(&p, default_model());
     // invalid samples: status INVALID_INPUT, all numbers zero, never NaN
@@ -95,16 +113,39 @@ fn stale_and_invalid_inputs_are_reported_and_the_node_keeps_running() {
         let target = if is_speed { &speed } else { &aoa };
         target.publish(Float64 { data: v }).unwrap();
         let p = recv(&preds, 5 * S).expect("invalid-input prediction");
-        assert_eq!(p.status, LiftPrediction::STATUS_INVALID_INPUT, "{v}: {}", p.status_text);
-        for x in [p.flow_speed, p.angle_of_attack, p.lift, p.lift_coefficient, p.stall_fraction, p.stall_margin, p.onset_margin, p.lift_slope, p.validity_number] {
+        assert_eq!(
+            p.status,
+            LiftPrediction::STATUS_INVALID_INPUT,
+            "{v}: {}",
+            p.status_text
+        );
+        for x in [
+            p.flow_speed,
+            p.angle_of_attack,
+            p.lift,
+            p.lift_coefficient,
+            p.stall_fraction,
+            p.stall_margin,
+            p.onset_margin,
+            p.lift_slope,
+            p.validity_number,
+        ] {
             assert!(x.is_finite() && x == 0.0, "{v}: number {x}");
         }
         // restore
-        target.publish(Float64 { data: if is_speed { 2.0 } else { 0.1 } }).unwrap();
+        target
+            .publish(Float64 {
+                data: if is_speed { 2.0 } else { 0.1 },
+            })
+            .unwrap();
         let p = recv(&preds, 5 * S).expect("prediction after a valid sample");
         assert_ne!(p.status, LiftPrediction::STATUS_INVALID_INPUT);
     }
-    assert!(n.is_running(), "the node must survive bad inputs:\n{}", n.log_text());
+    assert!(
+        n.is_running(),
+        "the node must survive bad inputs:\n{}",
+        n.log_text()
+    );
 }
 
 #[test]
@@ -124,7 +165,16 @@ fn sim_time_from_clock_and_timer_mode() {
     let d = domain();
     let _n = NodeProc::start(
         d,
-        &["-p", "use_sim_time:=true", "-p", "cycle.mode:=timer", "-p", "cycle.rate_hz:=10.0", "-p", "inputs.timeout:=1000.0"],
+        &[
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            "cycle.mode:=timer",
+            "-p",
+            "cycle.rate_hz:=10.0",
+            "-p",
+            "inputs.timeout:=1000.0",
+        ],
     );
     let mut peer = Peer::new(d, "peer");
     #[derive(serde::Serialize, Debug)]
@@ -141,14 +191,26 @@ fn sim_time_from_clock_and_timer_mode() {
     let start = std::time::Instant::now();
     let mut got = Vec::new();
     while start.elapsed() < 30 * S && got.len() < 5 {
-        clock.publish(Clock { clock: flipper_lift::msgs::Time::from_nanos(t) }).unwrap();
+        clock
+            .publish(Clock {
+                clock: flipper_lift::msgs::Time::from_nanos(t),
+            })
+            .unwrap();
         let _ = speed.publish(Float64 { data: 2.0 });
         let _ = aoa.publish(Float64 { data: 0.1 });
         t += step;
         // before the first /clock reaches the node its time is 0 (as in rclcpp)
-        got.extend(drain(&preds, Duration::from_millis(20)).into_iter().filter(|p| p.header.stamp.to_nanos() != 0));
+        got.extend(
+            drain(&preds, Duration::from_millis(20))
+                .into_iter()
+                .filter(|p| p.header.stamp.to_nanos() != 0),
+        );
     }
-    assert!(got.len() >= 5, "timer predictions driven by /clock: got {}", got.len());
+    assert!(
+        got.len() >= 5,
+        "timer predictions driven by /clock: got {}",
+        got.len()
+    );
     for p in &got {
         let s = p.header.stamp.to_nanos();
         assert!(s >= t0 && s <= t, "stamp {s} not in sim time [{t0}, {t}]");
@@ -156,26 +218,51 @@ fn sim_time_from_clock_and_timer_mode() {
     }
     // at most one prediction per 100 ms of sim time (10 Hz)
     let span = (t - t0) as f64 * 1e-9;
-    assert!(got.len() as f64 <= span * 10.0 + 2.0, "{} predictions in {span} s of sim time", got.len());
+    assert!(
+        got.len() as f64 <= span * 10.0 + 2.0,
+        "{} predictions in {span} s of sim time",
+        got.len()
+    );
 }
 
 #[test]
 fn diagnostics_at_1_hz() {
     #[derive(serde::Deserialize, Debug)]
     #[allow(dead_code)]
-    struct Kv { key: String, value: String }
+    struct Kv {
+        key: String,
+        value: String,
+    }
     #[derive(serde::Deserialize, Debug)]
     #[allow(dead_code)]
-    struct St { level: u8, name: String, message: String, hardware_id: String, values: Vec<Kv> }
+    struct St {
+        level: u8,
+        name: String,
+        message: String,
+        hardware_id: String,
+        values: Vec<Kv>,
+    }
     #[derive(serde::Deserialize, Debug)]
     #[allow(dead_code)]
-    struct Arr { header: flipper_lift::msgs::Header, status: Vec<St> }
+    struct Arr {
+        header: flipper_lift::msgs::Header,
+        status: Vec<St>,
+    }
     let d = domain();
     let _n = NodeProc::start(d, &[]);
     let mut peer = Peer::new(d, "peer");
-    let diag = peer.subscription::<Arr>("/diagnostics", "diagnostic_msgs", "DiagnosticArray", reliable(10));
+    let diag = peer.subscription::<Arr>(
+        "/diagnostics",
+        "diagnostic_msgs",
+        "DiagnosticArray",
+        reliable(10),
+    );
     let first = recv(&diag, 15 * S).expect("diagnostics");
-    assert_eq!(first.status[0].level, 3, "STALE before any input: {:?}", first.status[0]);
+    assert_eq!(
+        first.status[0].level, 3,
+        "STALE before any input: {:?}",
+        first.status[0]
+    );
     let speed = peer.float_pub("/flow_speed", reliable(10));
     let aoa = peer.float_pub("/angle_of_attack", reliable(10));
     let preds = peer.prediction_sub("/lift_prediction");
@@ -193,7 +280,13 @@ fn diagnostics_at_1_hz() {
     }
     let a = ok.expect("an OK diagnostic once inputs flow");
     let keys: Vec<&str> = a.status[0].values.iter().map(|k| k.key.as_str()).collect();
-    for k in ["flow_speed rate (Hz)", "angle_of_attack age (s)", "cycle time mean (us)", "validity number", "model"] {
+    for k in [
+        "flow_speed rate (Hz)",
+        "angle_of_attack age (s)",
+        "cycle time mean (us)",
+        "validity number",
+        "model",
+    ] {
         assert!(keys.contains(&k), "missing {k} in {keys:?}");
     }
     assert!(a.status[0].name.contains("flipper_lift"));

@@ -260,8 +260,14 @@ mod tests {
         );
         assert_eq!(a.fqn(), "/robot/fin/lift2");
         assert_eq!(a.resolve_topic("flow_speed").unwrap(), "/dvl/speed");
-        assert_eq!(a.resolve_topic("angle_of_attack").unwrap(), "/robot/fin/aoa");
-        assert_eq!(a.resolve_topic("lift_curve").unwrap(), "/robot/fin/lift_curve");
+        assert_eq!(
+            a.resolve_topic("angle_of_attack").unwrap(),
+            "/robot/fin/aoa"
+        );
+        assert_eq!(
+            a.resolve_topic("lift_curve").unwrap(),
+            "/robot/fin/lift_curve"
+        );
         assert_eq!(a.resolve_topic("~/x").unwrap(), "/robot/fin/lift2/x");
         assert_eq!(a.params, vec![("cycle.mode".into(), "timer".into())]);
         assert_eq!(a.params_files, vec!["f.yaml".to_string()]);

@@ -122,13 +122,19 @@ pub fn status(
     ];
     if let Some(p) = &stats.last {
         values.push(kv("validity number", format!("{:.4}", p.validity_number)));
-        values.push(kv("last status", format!("{} ({})", p.status, p.status_text)));
+        values.push(kv(
+            "last status",
+            format!("{} ({})", p.status, p.status_text),
+        ));
     }
     let stale = [ages.flow_speed, ages.angle_of_attack]
         .iter()
         .any(|a| a.is_some_and(|x| x > timeout));
     let (level, message) = if let Some(e) = &stats.model_error {
-        (DiagnosticStatus::ERROR, format!("model rebuild failed: {e}"))
+        (
+            DiagnosticStatus::ERROR,
+            format!("model rebuild failed: {e}"),
+        )
     } else if ages.flow_speed.is_none() || ages.angle_of_attack.is_none() {
         match &stats.last {
             Some(p) if p.status == LiftPrediction::STATUS_INVALID_INPUT => {
@@ -203,7 +209,10 @@ mod tests {
     fn levels() {
         let mut s = Stats::default();
         let none = InputAges::default();
-        assert_eq!(status("n", &s, none, 0.5, 1.0).level, DiagnosticStatus::STALE);
+        assert_eq!(
+            status("n", &s, none, 0.5, 1.0).level,
+            DiagnosticStatus::STALE
+        );
         let fresh = InputAges {
             flow_speed: Some(0.01),
             angle_of_attack: Some(0.02),
@@ -224,6 +233,9 @@ mod tests {
             status_text: "invalid input: x".into(),
             ..Default::default()
         });
-        assert_eq!(status("n", &s, fresh, 0.5, 1.0).level, DiagnosticStatus::ERROR);
+        assert_eq!(
+            status("n", &s, fresh, 0.5, 1.0).level,
+            DiagnosticStatus::ERROR
+        );
     }
 }

@@ -25,8 +25,8 @@ use ros2_client::log::LogLevel;
 use ros2_client::rcl_interfaces as rcl;
 use ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
 use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, Server,
-    ServiceMapping, ServiceTypeName, Subscription,
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, Server, ServiceMapping,
+    ServiceTypeName, Subscription,
 };
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -275,7 +275,10 @@ impl State {
         self.cfg = new;
     }
 
-    fn try_set(&mut self, params: &[(String, ros2_client::parameters::raw::ParameterValue)]) -> Result<(), String> {
+    fn try_set(
+        &mut self,
+        params: &[(String, ros2_client::parameters::raw::ParameterValue)],
+    ) -> Result<(), String> {
         let new = services::check_set(&self.cfg, params)?;
         self.apply(new);
         Ok(())
@@ -303,7 +306,10 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
         builder = builder.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
     }
     let dp = dds(builder.build(), "cannot create the DDS participant")?;
-    let context = dds(Context::from_domain_participant(dp), "cannot create the ROS context")?;
+    let context = dds(
+        Context::from_domain_participant(dp),
+        "cannot create the ROS context",
+    )?;
     let node_name = dds(NodeName::new(&ros.ns(), &ros.name()), "node name")?;
     let mut node = dds(
         context.new_node(
@@ -334,23 +340,51 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let (t_speed, n_speed) = topic(&node, "flow_speed", "std_msgs", "Float64", &in_q)?;
     let (t_aoa, n_aoa) = topic(&node, "angle_of_attack", "std_msgs", "Float64", &in_q)?;
     let out_q = qos::prediction(config.output_depth);
-    let (t_pred, n_pred) = topic(&node, "lift_prediction", "flipper_lift_msgs", "LiftPrediction", &out_q)?;
-    let (t_curve, n_curve) = topic(&node, "lift_curve", "flipper_lift_msgs", "LiftCurve", &qos::curve())?;
-    let (t_diag, _) = topic(&node, "/diagnostics", "diagnostic_msgs", "DiagnosticArray", &qos::diagnostics())?;
+    let (t_pred, n_pred) = topic(
+        &node,
+        "lift_prediction",
+        "flipper_lift_msgs",
+        "LiftPrediction",
+        &out_q,
+    )?;
+    let (t_curve, n_curve) = topic(
+        &node,
+        "lift_curve",
+        "flipper_lift_msgs",
+        "LiftCurve",
+        &qos::curve(),
+    )?;
+    let (t_diag, _) = topic(
+        &node,
+        "/diagnostics",
+        "diagnostic_msgs",
+        "DiagnosticArray",
+        &qos::diagnostics(),
+    )?;
     let (t_clock, _) = topic(&node, "/clock", "rosgraph_msgs", "Clock", &qos::clock())?;
 
-    let speed_sub: Subscription<Float64> =
-        dds(node.create_subscription(&t_speed, Some(in_q.clone())), "subscription")?;
-    let aoa_sub: Subscription<Float64> =
-        dds(node.create_subscription(&t_aoa, Some(in_q.clone())), "subscription")?;
-    let clock_sub: Subscription<ClockMsg> =
-        dds(node.create_subscription(&t_clock, Some(qos::clock())), "subscription")?;
+    let speed_sub: Subscription<Float64> = dds(
+        node.create_subscription(&t_speed, Some(in_q.clone())),
+        "subscription",
+    )?;
+    let aoa_sub: Subscription<Float64> = dds(
+        node.create_subscription(&t_aoa, Some(in_q.clone())),
+        "subscription",
+    )?;
+    let clock_sub: Subscription<ClockMsg> = dds(
+        node.create_subscription(&t_clock, Some(qos::clock())),
+        "subscription",
+    )?;
     let pred_pub: Publisher<LiftPrediction> =
         dds(node.create_publisher(&t_pred, Some(out_q)), "publisher")?;
-    let curve_pub: Publisher<LiftCurve> =
-        dds(node.create_publisher(&t_curve, Some(qos::curve())), "publisher")?;
-    let diag_pub: Publisher<DiagnosticArray> =
-        dds(node.create_publisher(&t_diag, Some(qos::diagnostics())), "publisher")?;
+    let curve_pub: Publisher<LiftCurve> = dds(
+        node.create_publisher(&t_curve, Some(qos::curve())),
+        "publisher",
+    )?;
+    let diag_pub: Publisher<DiagnosticArray> = dds(
+        node.create_publisher(&t_diag, Some(qos::diagnostics())),
+        "publisher",
+    )?;
     let servers = param_servers(&mut node, &fqn)?;
     let spinner = dds(node.spinner(), "cannot create the spinner")?;
     let spin_task = tokio::spawn(spinner.spin());
@@ -371,10 +405,19 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     };
 
     // The first curve (tens of ms) before the loop: late joiners get it (transient local).
-    match curve_message(&st.model, &st.cfg.curve, &st.cfg.cycle.frame_id, st.clock.now()) {
+    match curve_message(
+        &st.model,
+        &st.cfg.curve,
+        &st.cfg.cycle.frame_id,
+        st.clock.now(),
+    ) {
         Ok(c) => {
             if let Err(e) = curve_pub.publish(c) {
-                log.log(LogLevel::Error, st.clock.now(), &format!("cannot publish lift_curve: {e:?}"));
+                log.log(
+                    LogLevel::Error,
+                    st.clock.now(),
+                    &format!("cannot publish lift_curve: {e:?}"),
+                );
             }
         }
         Err(e) => log.log(LogLevel::Error, st.clock.now(), &format!("lift_curve: {e}")),
@@ -385,7 +428,11 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
         &format!(
             "{fqn} ready on domain {}{}: {n_speed} + {n_aoa} -> {n_pred}, {n_curve}",
             env.domain_id,
-            if env.localhost_only { " (localhost only)" } else { "" }
+            if env.localhost_only {
+                " (localhost only)"
+            } else {
+                ""
+            }
         ),
     );
 
@@ -435,7 +482,10 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
                     log.log(
                         LogLevel::Warn,
                         st.clock.now(),
-                        &format!("lift_prediction publish failed ({} times): {e:?}", st.publish_failures),
+                        &format!(
+                            "lift_prediction publish failed ({} times): {e:?}",
+                            st.publish_failures
+                        ),
                     );
                 }
             }
@@ -610,11 +660,31 @@ mod tests {
     #[test]
     fn dds_env() {
         let e = DdsEnv::from_vars(None, None, None).unwrap();
-        assert_eq!(e, DdsEnv { domain_id: 0, localhost_only: false });
+        assert_eq!(
+            e,
+            DdsEnv {
+                domain_id: 0,
+                localhost_only: false
+            }
+        );
         let e = DdsEnv::from_vars(Some("42"), Some("LOCALHOST"), None).unwrap();
-        assert_eq!(e, DdsEnv { domain_id: 42, localhost_only: true });
-        assert!(DdsEnv::from_vars(None, None, Some("1")).unwrap().localhost_only);
-        assert!(!DdsEnv::from_vars(None, Some("SUBNET"), Some("1")).unwrap().localhost_only);
+        assert_eq!(
+            e,
+            DdsEnv {
+                domain_id: 42,
+                localhost_only: true
+            }
+        );
+        assert!(
+            DdsEnv::from_vars(None, None, Some("1"))
+                .unwrap()
+                .localhost_only
+        );
+        assert!(
+            !DdsEnv::from_vars(None, Some("SUBNET"), Some("1"))
+                .unwrap()
+                .localhost_only
+        );
         assert!(DdsEnv::from_vars(Some("x"), None, None).is_err());
         assert!(DdsEnv::from_vars(Some("300"), None, None).is_err());
     }

@@ -15,12 +15,14 @@ pub fn from_raw(name: &str, v: &raw::ParameterValue) -> Result<ParamValue, Strin
         raw::ParameterType::INTEGER => ParamValue::Integer(v.int_value),
         raw::ParameterType::DOUBLE => ParamValue::Double(v.double_value),
         raw::ParameterType::STRING => ParamValue::String(v.string_value.clone()),
-        raw::ParameterType::NOT_SET => {
+        raw::ParameterType::NOT_SET => return Err(format!(
+            "parameter '{name}' cannot be undeclared (every parameter of flipper_lift is declared)"
+        )),
+        t => {
             return Err(format!(
-                "parameter '{name}' cannot be undeclared (every parameter of flipper_lift is declared)"
+                "parameter '{name}': array type {t} is not used by flipper_lift"
             ))
         }
-        t => return Err(format!("parameter '{name}': array type {t} is not used by flipper_lift")),
     })
 }
 
@@ -213,9 +215,16 @@ mod tests {
     fn set_checks() {
         let c = NodeConfig::default();
         let v = |p: &ParamValue| to_raw(Some(p));
-        assert!(check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::Double(2.0)))]).is_ok());
-        let e = check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::String("x".into())))])
-            .unwrap_err();
+        assert!(check_set(
+            &c,
+            &[("wing.semi_span".into(), v(&ParamValue::Double(2.0)))]
+        )
+        .is_ok());
+        let e = check_set(
+            &c,
+            &[("wing.semi_span".into(), v(&ParamValue::String("x".into())))],
+        )
+        .unwrap_err();
         assert!(e.contains("type"), "{e}");
         let e = check_set(&c, &[("output.depth".into(), v(&ParamValue::Integer(3)))]).unwrap_err();
         assert!(e.contains("read-only"), "{e}");

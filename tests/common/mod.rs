@@ -38,8 +38,12 @@ pub fn peers_env() -> Vec<(String, String)> {
     });
     let mut out = Vec::new();
     for line in text.lines() {
-        let Some(rest) = line.trim().strip_prefix("export ") else { continue };
-        let Some((k, v)) = rest.split_once('=') else { continue };
+        let Some(rest) = line.trim().strip_prefix("export ") else {
+            continue;
+        };
+        let Some((k, v)) = rest.split_once('=') else {
+            continue;
+        };
         let mut v = v.to_string();
         // expand ${NAME:+:$NAME}
         while let Some(start) = v.find("${") {
@@ -85,7 +89,10 @@ static NEXT_DOMAIN: AtomicU16 = AtomicU16::new(0);
 /// separated by `base` (give each test file its own base, e.g. 10, 30, 50, ...).
 pub fn unique_domain_id(base: u16) -> u16 {
     let n = NEXT_DOMAIN.fetch_add(1, Ordering::SeqCst);
-    assert!(n < 20, "more than 20 domains requested from one test binary");
+    assert!(
+        n < 20,
+        "more than 20 domains requested from one test binary"
+    );
     base + n
 }
 
@@ -109,7 +116,11 @@ pub fn assert_isolated() {
 pub fn temp_dir(tag: &str) -> PathBuf {
     let base = root().join("target/test-tmp");
     std::fs::create_dir_all(&base).unwrap();
-    let d = base.join(format!("{tag}-{}-{}", std::process::id(), NEXT_DOMAIN.load(Ordering::SeqCst)));
+    let d = base.join(format!(
+        "{tag}-{}-{}",
+        std::process::id(),
+        NEXT_DOMAIN.load(Ordering::SeqCst)
+    ));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d

@@ -56,7 +56,11 @@ impl NodeProc {
     }
 
     /// Sends a signal (`TERM`, `INT`) and waits up to `timeout` for the exit status.
-    pub fn signal_and_wait(&mut self, sig: &str, timeout: Duration) -> Option<std::process::ExitStatus> {
+    pub fn signal_and_wait(
+        &mut self,
+        sig: &str,
+        timeout: Duration,
+    ) -> Option<std::process::ExitStatus> {
         let _ = Command::new("kill")
             .arg(format!("-{sig}"))
             .arg(self.child.id().to_string())
@@ -113,16 +117,28 @@ impl Peer {
         let node = ctx
             .new_node(
                 NodeName::new("/", name).expect("name"),
-                NodeOptions::new().enable_rosout(false).start_parameter_services(false),
+                NodeOptions::new()
+                    .enable_rosout(false)
+                    .start_parameter_services(false),
             )
             .expect("node");
         Peer { node }
     }
 
-    pub fn publisher<T: Serialize>(&mut self, topic: &str, pkg: &str, ty: &str, q: QosProfile) -> Publisher<T> {
+    pub fn publisher<T: Serialize>(
+        &mut self,
+        topic: &str,
+        pkg: &str,
+        ty: &str,
+        q: QosProfile,
+    ) -> Publisher<T> {
         let t = self
             .node
-            .create_topic(&Name::parse(topic).expect("topic"), MessageTypeName::new(pkg, ty), &q)
+            .create_topic(
+                &Name::parse(topic).expect("topic"),
+                MessageTypeName::new(pkg, ty),
+                &q,
+            )
             .expect("topic");
         self.node.create_publisher(&t, Some(q)).expect("publisher")
     }
@@ -136,9 +152,15 @@ impl Peer {
     ) -> Subscription<T> {
         let t = self
             .node
-            .create_topic(&Name::parse(topic).expect("topic"), MessageTypeName::new(pkg, ty), &q)
+            .create_topic(
+                &Name::parse(topic).expect("topic"),
+                MessageTypeName::new(pkg, ty),
+                &q,
+            )
             .expect("topic");
-        self.node.create_subscription(&t, Some(q)).expect("subscription")
+        self.node
+            .create_subscription(&t, Some(q))
+            .expect("subscription")
     }
 
     pub fn float_pub(&mut self, topic: &str, q: QosProfile) -> Publisher<Float64> {
@@ -225,7 +247,9 @@ pub fn default_model() -> &'static flipper_lift::model::Model {
 
 /// Asserts a published prediction equals the library's `Model::evaluate` for its inputs.
 pub fn assert_matches_library(p: &LiftPrediction, m: &flipper_lift::model::Model) {
-    let e = m.evaluate(p.flow_speed, p.angle_of_attack).expect("valid inputs");
+    let e = m
+        .evaluate(p.flow_speed, p.angle_of_attack)
+        .expect("valid inputs");
     // same binary code on the same inputs: equal to rounding (1e-9 relative)
     let tol = 1e-9;
     for (name, got, want) in [
@@ -237,7 +261,10 @@ pub fn assert_matches_library(p: &LiftPrediction, m: &flipper_lift::model::Model
         ("lift_slope", p.lift_slope, e.lift_slope),
         ("validity_number", p.validity_number, e.validity_number),
     ] {
-        assert!(close(got, want, tol), "{name}: node {got} vs library {want}");
+        assert!(
+            close(got, want, tol),
+            "{name}: node {got} vs library {want}"
+        );
     }
 }
 
@@ -249,8 +276,16 @@ pub fn assert_curve_matches(c: &LiftCurve, m: &flipper_lift::model::Model, refer
     assert_eq!(c.angle_of_attack.len(), alphas.len());
     for (i, p) in want.points.iter().enumerate() {
         assert!(close(c.angle_of_attack[i], p.alpha, 1e-12), "alpha[{i}]");
-        assert!(close(c.lift_coefficient[i], p.lift_coefficient, 1e-9), "C_L[{i}]: {} vs {}", c.lift_coefficient[i], p.lift_coefficient);
-        assert!(close(c.stall_fraction[i], p.stall_fraction, 1e-9), "stall_fraction[{i}]");
+        assert!(
+            close(c.lift_coefficient[i], p.lift_coefficient, 1e-9),
+            "C_L[{i}]: {} vs {}",
+            c.lift_coefficient[i],
+            p.lift_coefficient
+        );
+        assert!(
+            close(c.stall_fraction[i], p.stall_fraction, 1e-9),
+            "stall_fraction[{i}]"
+        );
     }
     assert!(close(c.alpha_onset, want.summary.alpha_onset, 1e-9));
     assert!(close(c.alpha_clmax, want.summary.alpha_clmax, 1e-9));
