@@ -478,7 +478,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
         if let Some(p) = p {
             if let Err(e) = pred_pub.publish(p) {
                 st.publish_failures += 1;
-                if st.publish_failures == 1 || st.publish_failures % 1000 == 0 {
+                if st.publish_failures == 1 || st.publish_failures.is_multiple_of(1000) {
                     log.log(
                         LogLevel::Warn,
                         st.clock.now(),
