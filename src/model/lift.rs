@@ -86,6 +86,20 @@ impl Accumulator {
         self.slope += (1.0 - f) * st.attached - df * (st.attached * a - st.stalled);
     }
 
+    /// Adds a station known to be attached (stalled fraction 0).
+    #[inline(always)]
+    pub fn add_attached(&mut self, st: &Station, a: f64, sgn: f64) {
+        self.lift += st.attached * a * sgn;
+        self.slope += st.attached;
+    }
+
+    /// Adds a station known to be fully stalled.
+    #[inline(always)]
+    pub fn add_stalled(&mut self, st: &Station, sgn: f64) {
+        self.lift += st.stalled * sgn;
+        self.area += st.area;
+    }
+
     /// The sums, normalised by the planform area.
     pub fn finish(self, planform_area: f64) -> Sums {
         Sums {
@@ -110,16 +124,91 @@ pub fn sums(stations: &[Station], edges: &[Edges], planform_area: f64, alpha: f6
 /// Largest |α| of interest, rad (the stall angle of a station that never stalls).
 const TOP: f64 = super::stall::NEVER;
 
+/// Where on the curve a maximum of C_L sits, by the identity of the breakpoints that make
+/// it: a breakpoint is (station index, 0 = centre α_st / 1 = left edge / 2 = right edge).
+/// Identities, unlike positions, can be followed from one speed to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum MaxAt {
+    /// α = 0.
+    Zero,
+    /// At a breakpoint.
+    Breakpoint(u32),
+    /// At the vertex of the quadratic piece between two breakpoints.
+    Vertex(u32, u32),
+}
+
+fn breakpoint_value(edges: &[Edges], id: u32) -> f64 {
+    let e = &edges[(id / 3) as usize];
+    match id % 3 {
+        0 => e.alpha_st,
+        1 => e.left,
+        _ => e.right,
+    }
+}
+
+/// The position and value of the candidate maximum `at` on the curve given by `edges`
+/// (a point of the curve itself, so never above its true maximum).
+pub fn candidate_value(
+    stations: &[Station],
+    edges: &[Edges],
+    planform_area: f64,
+    at: MaxAt,
+) -> (f64, f64) {
+    let cl = |a: f64| sums(stations, edges, planform_area, a).lift_coefficient;
+    match at {
+        MaxAt::Zero => (0.0, cl(0.0)),
+        MaxAt::Breakpoint(id) => {
+            let x = breakpoint_value(edges, id).clamp(0.0, TOP);
+            (x, cl(x))
+        }
+        MaxAt::Vertex(i0, i1) => {
+            let x0 = breakpoint_value(edges, i0).clamp(0.0, TOP);
+            let x1 = breakpoint_value(edges, i1).clamp(0.0, TOP);
+            let (x0, x1) = if x0 <= x1 { (x0, x1) } else { (x1, x0) };
+            let (c0, c1) = (cl(x0), cl(x1));
+            let mut best = if c0 >= c1 { (x0, c0) } else { (x1, c1) };
+            if let Some((xv, cv)) = vertex(x0, x1, c0, cl(0.5 * (x0 + x1)), c1, cl) {
+                if cv > best.1 {
+                    best = (xv, cv);
+                }
+            }
+            best
+        }
+    }
+}
+
+/// The vertex of the quadratic through (x0, c0), (xm, cm), (x1, c1), xm the midpoint, if
+/// it is a maximum strictly inside; evaluated on the curve.
+fn vertex(
+    x0: f64,
+    x1: f64,
+    c0: f64,
+    cm: f64,
+    c1: f64,
+    cl: impl Fn(f64) -> f64,
+) -> Option<(f64, f64)> {
+    let h = 0.5 * (x1 - x0);
+    let curv = c0 - 2.0 * cm + c1;
+    if curv < 0.0 && h > 0.0 {
+        let t = 0.5 * (c0 - c1) / curv; // vertex offset from the midpoint in units of h
+        if t.abs() < 1.0 {
+            let xv = 0.5 * (x0 + x1) + t * h;
+            return Some((xv, cl(xv)));
+        }
+    }
+    None
+}
+
 /// The derived angles of the curve given by `edges`: α_onset and α_full by bisection on the
 /// (monotone) stall fraction, α_CLmax exactly, as the best vertex or breakpoint of the
-/// piecewise-quadratic C_L(α).
+/// piecewise-quadratic C_L(α); with the identity of that maximum.
 pub fn summarize(
     stations: &[Station],
     edges: &[Edges],
     planform_area: f64,
     onset: f64,
     full: f64,
-) -> StallSummary {
+) -> (StallSummary, Vec<MaxAt>) {
     let sf = |a: f64| sums(stations, edges, planform_area, a).stall_fraction;
     let level = |target: f64| -> f64 {
         if sf(TOP) < target {
@@ -138,49 +227,61 @@ pub fn summarize(
     };
     let alpha_onset = level(onset);
     let alpha_full = level(full);
-    // breakpoints of the piecewise-linear fractions
-    let mut bp: Vec<f64> = Vec::with_capacity(3 * edges.len() + 2);
-    bp.push(0.0);
-    for e in edges {
-        for v in [e.alpha_st, e.left, e.right] {
+    // breakpoints of the piecewise-linear fractions, with their identities
+    let mut bp: Vec<(f64, u32)> = Vec::with_capacity(3 * edges.len());
+    for (j, e) in edges.iter().enumerate() {
+        for (k, v) in [e.alpha_st, e.left, e.right].into_iter().enumerate() {
             if v > 0.0 && v < TOP {
-                bp.push(v);
+                bp.push((v, 3 * j as u32 + k as u32));
             }
         }
     }
-    bp.push(TOP);
-    bp.sort_by(f64::total_cmp);
-    bp.dedup_by(|a, b| (*a - *b).abs() < 1e-15);
+    bp.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    bp.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-15);
     let cl = |a: f64| sums(stations, edges, planform_area, a).lift_coefficient;
-    let mut best = (0.0, cl(0.0));
-    let mut c_prev = best.1;
-    for w in bp.windows(2) {
-        let (x0, x1) = (w[0], w[1]);
+    let mut best = (0.0, cl(0.0), MaxAt::Zero);
+    let mut seen: Vec<(f64, MaxAt)> = vec![(best.1, MaxAt::Zero)];
+    let mut prev: Option<(f64, u32, f64)> = None; // (x, id, C_L)
+    for &(x1, id1) in &bp {
         let c1 = cl(x1);
-        let xm = 0.5 * (x0 + x1);
-        let cm = cl(xm);
+        seen.push((c1, MaxAt::Breakpoint(id1)));
         if c1 > best.1 {
-            best = (x1, c1);
+            best = (x1, c1, MaxAt::Breakpoint(id1));
         }
-        // quadratic through the three points: interior vertex if concave
-        let h = 0.5 * (x1 - x0);
-        let curv = c_prev - 2.0 * cm + c1;
-        if curv < 0.0 && h > 0.0 {
-            let t = 0.5 * (c_prev - c1) / curv; // vertex offset from xm in units of h
-            if t.abs() < 1.0 {
-                let xv = xm + t * h;
-                let cv = cl(xv);
-                if cv > best.1 {
-                    best = (xv, cv);
-                }
+        let (x0, c0) = match prev {
+            Some((x, _, c)) => (x, c),
+            None => (0.0, cl(0.0)),
+        };
+        if let Some((xv, cv)) = vertex(x0, x1, c0, cl(0.5 * (x0 + x1)), c1, cl) {
+            let at = match prev {
+                Some((_, id0, _)) => MaxAt::Vertex(id0, id1),
+                None => MaxAt::Breakpoint(id1),
+            };
+            seen.push((cv, at));
+            if cv > best.1 {
+                best = (xv, cv, at);
             }
         }
-        c_prev = c1;
+        prev = Some((x1, id1, c1));
     }
-    StallSummary {
-        alpha_onset,
-        alpha_clmax: best.0,
-        cl_max: best.1,
-        alpha_full,
-    }
+    // every point within NEAR_MAX of the maximum: one of them is the maximum at nearby speeds
+    let mut near: Vec<MaxAt> = seen
+        .into_iter()
+        .filter(|(c, _)| *c >= best.1 - NEAR_MAX)
+        .map(|(_, at)| at)
+        .collect();
+    near.retain(|a| *a != best.2);
+    near.insert(0, best.2);
+    (
+        StallSummary {
+            alpha_onset,
+            alpha_clmax: best.0,
+            cl_max: best.1,
+            alpha_full,
+        },
+        near,
+    )
 }
+
+/// Candidates of the maximum kept per speed node: points of the curve within this of C_L,max.
+pub const NEAR_MAX: f64 = 2e-3;

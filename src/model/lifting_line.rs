@@ -146,17 +146,16 @@ pub fn g_from_collocation(a: &[f64], theta: f64) -> f64 {
     1.0 - g_of(&weighted, theta)
 }
 
-/// Third method: the perturbation series in η and T (MODEL.md §2),
+/// Third method: the terms b^{ij} of the perturbation series in η and T (MODEL.md §2),
 /// D b^{ij} = δ_{i0}δ_{j0} e_1 − σ n b^{i,j−1} − σ n (M b^{i−1,j}), D = diag(1 + nσ),
-/// summed to total order `order` (i + j ≤ order). Returns b (α = 1).
-pub fn perturbation_series(
-    ll: LiftingLineNumbers,
+/// for i + j ≤ `order`; `terms[i][j]` is b^{ij} (α = 1; zero vectors where i + j > order).
+pub fn perturbation_terms(
+    sigma: f64,
     modes: &[BumpMode],
     n: usize,
     order: usize,
-) -> Vec<f64> {
+) -> Vec<Vec<Vec<f64>>> {
     let m = coupling_matrix(modes, n);
-    // terms[i][j] = b^{ij}
     let mut terms: Vec<Vec<DVector<f64>>> = vec![vec![DVector::zeros(n); order + 1]; order + 1];
     for total in 0..=order {
         for i in 0..=total {
@@ -166,28 +165,52 @@ pub fn perturbation_series(
                 r[0] = 1.0;
             }
             if j > 0 {
-                r -= &terms[i][j - 1] * ll.sigma;
+                r -= &terms[i][j - 1] * sigma;
             }
             if i > 0 {
-                r -= (&m * &terms[i - 1][j]) * ll.sigma;
+                r -= (&m * &terms[i - 1][j]) * sigma;
             }
             for k in 0..n {
                 let nn = (k + 1) as f64;
                 if i > 0 || j > 0 {
                     r[k] *= nn;
                 }
-                r[k] /= 1.0 + nn * ll.sigma;
+                r[k] /= 1.0 + nn * sigma;
             }
             terms[i][j] = r;
         }
     }
-    let mut b = DVector::zeros(n);
-    for i in 0..=order {
-        for j in 0..=(order - i) {
-            b += &terms[i][j] * (ll.eta.powi(i as i32) * ll.t.powi(j as i32));
+    terms
+        .into_iter()
+        .map(|row| {
+            row.into_iter()
+                .map(|v| v.iter().copied().collect())
+                .collect()
+        })
+        .collect()
+}
+
+/// The perturbation series summed to total order `order`: b ≈ Σ_{i+j≤order} η^i T^j b^{ij}.
+pub fn perturbation_series(
+    ll: LiftingLineNumbers,
+    modes: &[BumpMode],
+    n: usize,
+    order: usize,
+) -> Vec<f64> {
+    let terms = perturbation_terms(ll.sigma, modes, n, order);
+    let mut b = vec![0.0; n];
+    for (i, row) in terms.iter().enumerate() {
+        for (j, t) in row.iter().enumerate() {
+            if i + j > order {
+                continue;
+            }
+            let w = ll.eta.powi(i as i32) * ll.t.powi(j as i32);
+            for (bk, tk) in b.iter_mut().zip(t) {
+                *bk += w * tk;
+            }
         }
     }
-    b.iter().copied().collect()
+    b
 }
 
 /// The paper's first-order closed forms (its coefficients below Eq. 7), for α = 1:

@@ -151,6 +151,18 @@ struct SpeedTable {
     /// Edges per station per node: index j * nodes + m.
     edges: Vec<lift::Edges>,
     summaries: Vec<StallSummary>,
+    /// Candidate maxima of C_L: for each, (α, C_L) at every node (index c * nodes + m).
+    /// The candidates are the maxima found at any node; the query takes the largest
+    /// interpolated C_L among them, so a switch of the global maximum from one local
+    /// maximum to another between nodes is followed instead of smeared.
+    candidates: Vec<(f64, f64)>,
+    n_candidates: usize,
+    /// Per stencil start `base` (0..nodes − 3): the candidates worth comparing there.
+    stencil_candidates: Vec<Vec<u32>>,
+    /// Per stencil start and station (index base * n_st + j): bounds (lo, hi) of the
+    /// interpolated α_st and edges over that stencil. |α| ≤ lo: the station is attached,
+    /// |α| ≥ hi: stalled, without interpolating.
+    bounds: Vec<(f64, f64)>,
 }
 
 impl SpeedTable {
@@ -196,6 +208,10 @@ impl Model {
                 nodes: 0,
                 edges: Vec::new(),
                 summaries: Vec::new(),
+                candidates: Vec::new(),
+                n_candidates: 0,
+                stencil_candidates: Vec::new(),
+                bounds: Vec::new(),
             },
             validity_per_alpha: 0.0,
         };
@@ -263,19 +279,17 @@ impl Model {
         )
     }
 
-    /// Per-station stall angles at speed `u` (a fresh separation search at every station),
-    /// starting each search from `guess` (α_st per station) or from α_cal.
-    fn stall_angles_at(&self, u: f64, guess: Option<&[f64]>) -> Vec<f64> {
+    /// Per-station stall angles at speed `u` (a fresh separation search at every station).
+    /// Every search starts its bracket at α_e,cal, in the table as in the direct path, so
+    /// that where x_s/c is not monotone in α_e both find the same root.
+    fn stall_angles_at(&self, u: f64) -> Vec<f64> {
         let nu = self.params.fluid.kinematic_viscosity;
         self.map_stations(|j, st| {
             let x_crit = match &self.fixed_x_crit {
                 Some(x) => x[j],
                 None => self.x_crit(st, u),
             };
-            let g0 = match guess {
-                Some(gs) if gs[j] > 0.0 && gs[j] < stall::NEVER => gs[j] * st.g,
-                _ => self.alpha_e_cal,
-            };
+            let g0 = self.alpha_e_cal;
             let pr = stall::StallProblem {
                 section: &st.section,
                 chord: st.chord,
@@ -296,16 +310,58 @@ impl Model {
         let n_st = self.wing.stations.len();
         let mut edges = vec![lift::Edges::default(); n_st * nodes];
         let mut summaries = Vec::with_capacity(nodes);
-        let mut prev: Option<Vec<f64>> = None;
+        let mut node_edges = Vec::with_capacity(nodes);
+        let mut maxima = Vec::new();
         for m in 0..nodes {
             let u = (lo + step * m as f64).exp();
-            let a = self.stall_angles_at(u, prev.as_deref());
-            let e = lift::edges_from(&a);
-            summaries.push(self.summary_of(&e));
-            for (j, ej) in e.into_iter().enumerate() {
-                edges[j * nodes + m] = ej;
+            let e = lift::edges_from(&self.stall_angles_at(u));
+            let (s, near) = self.summary_of(&e);
+            summaries.push(s);
+            maxima.extend(near);
+            for (j, ej) in e.iter().enumerate() {
+                edges[j * nodes + m] = *ej;
             }
-            prev = Some(a);
+            node_edges.push(e);
+        }
+        maxima.sort();
+        maxima.dedup();
+        let area = self.wing.area;
+        let mut candidates = Vec::with_capacity(maxima.len() * nodes);
+        for at in &maxima {
+            for e in &node_edges {
+                candidates.push(lift::candidate_value(&self.wing.stations, e, area, *at));
+            }
+        }
+        // per stencil: candidates within NEAR_MAX of the maximum at one of its nodes
+        let nc = maxima.len();
+        let stencil_candidates = (0..nodes - 3)
+            .map(|base| {
+                (0..nc as u32)
+                    .filter(|&c| {
+                        (base..base + 4).any(|m| {
+                            candidates[c as usize * nodes + m].1
+                                >= summaries[m].cl_max - 2.0 * lift::NEAR_MAX
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        // per stencil and station: bounds of the interpolant. 4-point Lagrange weights at
+        // t in [0, 3] sum to 1 with negative parts of at most 0.07 each way, so the
+        // interpolant stays within [min − r/4, max + r/4], r = max − min.
+        let mut bounds = Vec::with_capacity((nodes - 3) * n_st);
+        for base in 0..nodes - 3 {
+            for j in 0..n_st {
+                let (mut mn, mut mx) = (f64::MAX, f64::MIN);
+                for e in &edges[j * nodes + base..j * nodes + base + 4] {
+                    for v in [e.alpha_st, e.left, e.right] {
+                        mn = mn.min(v);
+                        mx = mx.max(v);
+                    }
+                }
+                let r = 0.25 * (mx - mn) + 1e-12;
+                bounds.push((mn - r, mx + r));
+            }
         }
         SpeedTable {
             ln_lo: lo,
@@ -313,10 +369,19 @@ impl Model {
             nodes,
             edges,
             summaries,
+            candidates,
+            n_candidates: nc,
+            stencil_candidates,
+            bounds,
         }
     }
 
-    fn summary_of(&self, e: &[lift::Edges]) -> StallSummary {
+    /// Number of candidate maxima of C_L followed through the speed table.
+    pub fn table_candidates(&self) -> usize {
+        self.table.n_candidates
+    }
+
+    fn summary_of(&self, e: &[lift::Edges]) -> (StallSummary, Vec<lift::MaxAt>) {
         lift::summarize(
             &self.wing.stations,
             e,
@@ -385,7 +450,7 @@ impl Model {
     pub fn stall_angles(&self, flow_speed: f64) -> Result<Vec<f64>, QueryError> {
         check_query(flow_speed, 0.0)?;
         let (u, _) = self.stall_speed(flow_speed);
-        Ok(self.stall_angles_at(u, None))
+        Ok(self.stall_angles_at(u))
     }
 
     /// The stall angle of the smooth wing's root section scaled to thickness ratio `tc`
@@ -465,21 +530,35 @@ impl Model {
         let a = angle_of_attack.abs();
         let sgn = if angle_of_attack < 0.0 { -1.0 } else { 1.0 };
         let mut acc = lift::Accumulator::default();
-        for (j, st) in self.wing.stations.iter().enumerate() {
+        let n_st = self.wing.stations.len();
+        let bounds = &t.bounds[base * n_st..(base + 1) * n_st];
+        for (j, (st, &(lo, hi))) in self.wing.stations.iter().zip(bounds).enumerate() {
+            if a <= lo {
+                acc.add_attached(st, a, sgn);
+                continue;
+            }
+            if a >= hi {
+                acc.add_stalled(st, sgn);
+                continue;
+            }
             let row = &t.edges[j * t.nodes + base..j * t.nodes + base + 4];
+            // stall angles are >= 0: a cubic overshoot below 0 would stall a section at α = 0
             let e = lift::Edges {
-                alpha_st: w[0] * row[0].alpha_st
+                alpha_st: (w[0] * row[0].alpha_st
                     + w[1] * row[1].alpha_st
                     + w[2] * row[2].alpha_st
-                    + w[3] * row[3].alpha_st,
-                left: w[0] * row[0].left
+                    + w[3] * row[3].alpha_st)
+                    .max(0.0),
+                left: (w[0] * row[0].left
                     + w[1] * row[1].left
                     + w[2] * row[2].left
-                    + w[3] * row[3].left,
-                right: w[0] * row[0].right
+                    + w[3] * row[3].left)
+                    .max(0.0),
+                right: (w[0] * row[0].right
                     + w[1] * row[1].right
                     + w[2] * row[2].right
-                    + w[3] * row[3].right,
+                    + w[3] * row[3].right)
+                    .max(0.0),
             };
             acc.add(st, &e, a, sgn);
         }
@@ -487,10 +566,22 @@ impl Model {
         let mix = |f: fn(&StallSummary) -> f64| {
             w[0] * f(&sm[0]) + w[1] * f(&sm[1]) + w[2] * f(&sm[2]) + w[3] * f(&sm[3])
         };
+        let mut best = (0.0, f64::MIN);
+        for &c in &t.stencil_candidates[base] {
+            let c = c as usize;
+            let v = &t.candidates[c * t.nodes + base..c * t.nodes + base + 4];
+            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
+            if cl > best.1 {
+                best = (
+                    w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0,
+                    cl,
+                );
+            }
+        }
         let summary = StallSummary {
             alpha_onset: mix(|s| s.alpha_onset),
-            alpha_clmax: mix(|s| s.alpha_clmax),
-            cl_max: mix(|s| s.cl_max),
+            alpha_clmax: best.0,
+            cl_max: best.1,
             alpha_full: mix(|s| s.alpha_full),
         };
         Ok(self.finish(
@@ -511,9 +602,9 @@ impl Model {
     ) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
         let (u, flags) = self.stall_speed(flow_speed);
-        let e = lift::edges_from(&self.stall_angles_at(u, None));
+        let e = lift::edges_from(&self.stall_angles_at(u));
         let s = lift::sums(&self.wing.stations, &e, self.wing.area, angle_of_attack);
-        let summary = self.summary_of(&e);
+        let (summary, _) = self.summary_of(&e);
         Ok(self.finish(flow_speed, angle_of_attack, s, summary, flags))
     }
 
@@ -525,8 +616,8 @@ impl Model {
             check_query(flow_speed, a)?;
         }
         let (u, flags) = self.stall_speed(flow_speed);
-        let e = lift::edges_from(&self.stall_angles_at(u, None));
-        let summary = self.summary_of(&e);
+        let e = lift::edges_from(&self.stall_angles_at(u));
+        let (summary, _) = self.summary_of(&e);
         let q = 0.5 * self.params.fluid.density * flow_speed * flow_speed;
         let points = alphas
             .iter()
@@ -548,5 +639,12 @@ impl Model {
             summary,
             flags,
         })
+    }
+}
+
+impl Model {
+    /// Sizes of the per-stencil candidate lists (diagnostics).
+    pub fn stencil_candidate_counts(&self) -> Vec<usize> {
+        self.table.stencil_candidates.iter().map(Vec::len).collect()
     }
 }

@@ -1,0 +1,177 @@
+//! Exact Joukowski sections (MODEL.md §3) and the literal Stratford criterion (§4).
+
+use flipper_lift::model::joukowski::Section;
+use flipper_lift::model::stratford::{f_hat, separation, Rule, Thresholds};
+use std::f64::consts::PI;
+
+/// Dense sampling of the profile: (min x, max x, max thickness), chord-normalised.
+fn sampled_geometry(s: &Section) -> (f64, f64, f64) {
+    let n = 400_000;
+    let (mut xmin, mut xmax, mut ymax) = (f64::MAX, f64::MIN, 0.0f64);
+    for i in 0..=n {
+        let (x, y) = s.point(PI * i as f64 / n as f64);
+        xmin = xmin.min(x);
+        xmax = xmax.max(x);
+        ymax = ymax.max(y);
+    }
+    (xmin, xmax, 2.0 * ymax)
+}
+
+#[test]
+fn exact_thickness_ratio_and_chord() {
+    // MODEL.md: t/c = 0.23 needs eps ~ 0.21725; the first-order eps = (4/(3 sqrt 3)) t/c
+    // gives a real t/c of only 0.194
+    let s = Section::with_thickness_ratio(0.23).unwrap();
+    assert!((s.eps - 0.21725).abs() < 5e-5, "eps {}", s.eps);
+    let first = Section::new(4.0 / (3.0 * 3f64.sqrt()) * 0.23);
+    assert!(
+        (first.thickness_ratio() - 0.194).abs() < 5e-4,
+        "{}",
+        first.thickness_ratio()
+    );
+    for tc in [0.05, 0.12, 0.23, 0.3, 0.45] {
+        let s = Section::with_thickness_ratio(tc).unwrap();
+        let (xmin, xmax, t) = sampled_geometry(&s);
+        // chord from the leading edge (phi = pi) to the cusp (phi = 0), normalised to 1
+        assert!(
+            xmin.abs() < 1e-12 && (xmax - 1.0).abs() < 1e-12,
+            "tc {tc}: x in [{xmin}, {xmax}]"
+        );
+        assert!((t - tc).abs() < 1e-9, "tc {tc}: sampled thickness {t}");
+        let chord = 2.0 + (1.0 + 2.0 * s.eps) + 1.0 / (1.0 + 2.0 * s.eps);
+        assert!((s.chord_map() - chord).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn symmetric_section_has_no_lift_at_zero_incidence() {
+    let s = Section::with_thickness_ratio(0.23).unwrap();
+    assert!(s.pressure_lift_coefficient(0.0, 4096).abs() < 1e-12);
+}
+
+#[test]
+fn surface_pressure_integrates_to_the_exact_kutta_lift() {
+    for tc in [0.1, 0.23, 0.35] {
+        let s = Section::with_thickness_ratio(tc).unwrap();
+        for deg in [1.0f64, 5.0, 10.0, 20.0] {
+            let a = deg.to_radians();
+            let from_pressure = s.pressure_lift_coefficient(a, 4096);
+            let kutta = s.kutta_lift_coefficient(a);
+            assert!(
+                (from_pressure - kutta).abs() < 1e-10 * kutta,
+                "tc {tc} alpha {deg}: {from_pressure} vs {kutta}"
+            );
+        }
+    }
+    // and the thin-section limit is 2 pi alpha; Eq. (1)'s (1 + T) is the thickness correction
+    let thin = Section::with_thickness_ratio(0.01).unwrap();
+    let a = 0.01;
+    let cl = thin.kutta_lift_coefficient(a);
+    assert!((cl / (2.0 * PI * a) - 1.0 - 4.0 / (3.0 * 3f64.sqrt()) * 0.01).abs() < 2e-4);
+}
+
+#[test]
+fn analytic_pressure_gradient_matches_finite_differences() {
+    let s = Section::with_thickness_ratio(0.23).unwrap();
+    let a = 0.15;
+    for phi in [0.01, 0.1, 0.5, 1.0, 2.0, 2.8] {
+        let h = 1e-6 * phi;
+        let (p0, p1) = (s.surface(phi - h, a), s.surface(phi + h, a));
+        let fd = (p1.cp - p0.cp) / (p1.x - p0.x);
+        let an = s.surface(phi, a).dcp_dx;
+        assert!(
+            (fd - an).abs() < 1e-5 * an.abs().max(1.0),
+            "phi {phi}: fd {fd} vs analytic {an}"
+        );
+    }
+}
+
+#[test]
+fn speed_matches_the_textbook_formula() {
+    let s = Section::with_thickness_ratio(0.23).unwrap();
+    let eps = s.eps;
+    let a = 0.2;
+    for phi in [0.3, 1.0, 2.0, 3.0] {
+        // zeta = -eps + (1+eps) e^{i phi}; |1 - zeta^-2|^2 computed in complex arithmetic
+        let (zr, zi) = (
+            -eps + (1.0 + eps) * f64::cos(phi),
+            (1.0 + eps) * f64::sin(phi),
+        );
+        let r2 = zr * zr + zi * zi;
+        // zeta^-2 = conj(zeta)^2 / |zeta|^4
+        let (cr, ci) = (zr * zr - zi * zi, -2.0 * zr * zi);
+        let (hr, hi) = (1.0 - cr / (r2 * r2), -ci / (r2 * r2));
+        let q = 4.0 * (f64::sin(phi - a) + a.sin()).powi(2) / (hr * hr + hi * hi);
+        assert!((s.speed_squared(phi, a) - q).abs() < 1e-12 * q, "phi {phi}");
+    }
+}
+
+fn thresholds() -> Thresholds {
+    // root chord of the humpback flipper at the paper's 2.6 m/s in sea water
+    Thresholds::new(2.6, 0.751420, 1.35e-6)
+}
+
+#[test]
+fn no_separation_at_zero_incidence_and_it_creeps_forward() {
+    let s = Section::with_thickness_ratio(0.23).unwrap();
+    let sep = separation(&s, 0.0, thresholds());
+    assert_eq!(sep.x_s, 1.0);
+    assert_eq!(sep.rule, Rule::None);
+    let mut prev = 1.0;
+    for i in 1..=80 {
+        let ae = (i as f64 * 0.25).to_radians();
+        let x = separation(&s, ae, thresholds()).x_s;
+        assert!(
+            x < prev,
+            "x_s/c must decrease with alpha_e: {x} at {} deg after {prev}",
+            ae.to_degrees()
+        );
+        if (2.0..=15.0).contains(&ae.to_degrees()) {
+            // MODEL.md: the cusp puts x_s/c between about 0.95 and 0.999
+            assert!(
+                (0.95..0.9995).contains(&x),
+                "x_s/c = {x} at {} deg",
+                ae.to_degrees()
+            );
+        }
+        prev = x;
+    }
+}
+
+#[test]
+fn the_separation_point_is_where_f_reaches_the_threshold() {
+    let s = Section::with_thickness_ratio(0.23).unwrap();
+    let th = thresholds();
+    for deg in [3.0f64, 8.0, 12.0] {
+        let ae = deg.to_radians();
+        let sep = separation(&s, ae, th);
+        let f = f_hat(&s, sep.phi, ae);
+        assert!(
+            (f - th.separate).abs() < 1e-9,
+            "F at x_s = {f} vs {}",
+            th.separate
+        );
+        // and F stays below the threshold between the suction peak and x_s
+        let peak = s.suction_peak(ae);
+        for i in 1..200 {
+            let phi = sep.phi + (peak - sep.phi) * i as f64 / 200.0;
+            assert!(
+                f_hat(&s, phi, ae) < th.separate,
+                "{deg} deg: F above threshold upstream at phi {phi}"
+            );
+        }
+    }
+}
+
+#[test]
+fn speed_only_scales_the_thresholds() {
+    // F ~ U^(-1/10): a 10x faster flow equals a threshold 10^(1/10) higher
+    let t1 = Thresholds::new(1.0, 0.5, 1.35e-6);
+    let t10 = Thresholds::new(10.0, 0.5, 1.35e-6);
+    assert!((t10.separate / t1.separate - 10f64.powf(0.1)).abs() < 1e-14);
+    assert!((t1.separate / t1.marginal - 0.40 / 0.35).abs() < 1e-14);
+    // faster flow (higher Re) delays separation
+    let s = Section::with_thickness_ratio(0.23).unwrap();
+    let ae = 0.15;
+    assert!(separation(&s, ae, t10).x_s > separation(&s, ae, t1).x_s);
+}
