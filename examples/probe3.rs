@@ -7,10 +7,7 @@ fn main() {
     for i in 0..=40 {
         let u = 0.05f64 * (10f64).powf(i as f64 / 40.0);
         let a = m.stall_angles(u).unwrap();
-        let row: Vec<String> = js
-            .iter()
-            .map(|&j| format!("{:8.4}", a[j].to_degrees()))
-            .collect();
+        let row: Vec<String> = js.iter().map(|&j| format!("{:8.4}", a[j].to_degrees())).collect();
         println!("{u:7.4} {}", row.join(" "));
     }
 }

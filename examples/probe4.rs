@@ -4,9 +4,7 @@ fn main() {
     return;
     let m = Model::new(&ModelParams::default()).unwrap();
     let u = 2.4294;
-    let al: Vec<f64> = (0..=200)
-        .map(|i| (10.5 + i as f64 * 0.01).to_radians())
-        .collect();
+    let al: Vec<f64> = (0..=200).map(|i| (10.5 + i as f64 * 0.01).to_radians()).collect();
     let d = m.curve(u, &al).unwrap();
     let f = m.evaluate(u, 0.2).unwrap();
     println!(

@@ -3,13 +3,7 @@ use std::time::Instant;
 fn main() {
     let m = Model::new(&ModelParams::default()).unwrap();
     let n = 200000;
-    for (lo, hi) in [
-        (0.0, 0.0),
-        (2.0, 2.0),
-        (12.0, 12.0),
-        (30.0, 30.0),
-        (-20.0, 25.0),
-    ] {
+    for (lo, hi) in [(0.0, 0.0), (2.0, 2.0), (12.0, 12.0), (30.0, 30.0), (-20.0, 25.0)] {
         let mut s = 0.0;
         let t = Instant::now();
         for i in 0..n {

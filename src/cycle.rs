@@ -116,13 +116,7 @@ impl Cycle {
 
     /// A new sample arrived at time `now` (ns). In `on_input` mode returns the prediction
     /// to publish (if any); in `timer` mode returns a prediction only for an invalid sample.
-    pub fn on_sample(
-        &mut self,
-        model: &Model,
-        input: Input,
-        value: f64,
-        now: i64,
-    ) -> Option<LiftPrediction> {
+    pub fn on_sample(&mut self, model: &Model, input: Input, value: f64, now: i64) -> Option<LiftPrediction> {
         let check = match input {
             Input::FlowSpeed => check_query(value, 0.0),
             Input::AngleOfAttack => check_query(1.0, value),
@@ -199,13 +193,7 @@ impl Cycle {
     }
 }
 
-fn status_of(
-    p: &Prediction,
-    stale_speed: bool,
-    stale_aoa: bool,
-    age_u: f64,
-    age_a: f64,
-) -> (u8, String) {
+fn status_of(p: &Prediction, stale_speed: bool, stale_aoa: bool, age_u: f64, age_a: f64) -> (u8, String) {
     if stale_speed || stale_aoa {
         let mut parts = Vec::new();
         if stale_speed {
@@ -241,13 +229,7 @@ fn status_of(
 }
 
 /// A model prediction as the published message.
-pub fn to_message(
-    p: &Prediction,
-    stamp: i64,
-    frame_id: &str,
-    status: u8,
-    status_text: String,
-) -> LiftPrediction {
+pub fn to_message(p: &Prediction, stamp: i64, frame_id: &str, status: u8, status_text: String) -> LiftPrediction {
     LiftPrediction {
         header: Header {
             stamp: Time::from_nanos(stamp),
@@ -302,9 +284,7 @@ mod tests {
             ..Default::default()
         });
         c.on_sample(&m, Input::FlowSpeed, 2.0, 0);
-        let p = c
-            .on_sample(&m, Input::AngleOfAttack, 0.1, 200 * MS)
-            .unwrap();
+        let p = c.on_sample(&m, Input::AngleOfAttack, 0.1, 200 * MS).unwrap();
         assert_eq!(p.status, LiftPrediction::STATUS_STALE_INPUT);
         assert!(p.status_text.contains("flow_speed"), "{}", p.status_text);
         let p = c.on_sample(&m, Input::FlowSpeed, 2.0, 250 * MS).unwrap();

@@ -173,7 +173,8 @@ pub const MODEL_PARAMS: &[ParamSpec] = &[
         unit: "",
         range: None,
         choices: &["current_speed", "fixed_speed"],
-        description: "current_speed: thresholds at the current flow speed; fixed_speed: thresholds at stall.calibration_speed",
+        description:
+            "current_speed: thresholds at the current flow speed; fixed_speed: thresholds at stall.calibration_speed",
     },
     ParamSpec {
         name: "stall.calibration_speed",
@@ -309,9 +310,7 @@ pub fn parse_value_text(spec: &ParamSpec, text: &str) -> Result<ParamValue, Para
             let d = t.parse::<f64>().map_err(|_| wrong())?;
             ParamValue::Double(d)
         }
-        ParamKind::String => {
-            ParamValue::String(t.trim_matches(|c| c == '"' || c == '\'').to_string())
-        }
+        ParamKind::String => ParamValue::String(t.trim_matches(|c| c == '"' || c == '\'').to_string()),
     };
     check_value(spec, &v)
 }
@@ -326,13 +325,8 @@ pub fn split_assignment(text: &str) -> Result<(&str, &str), ParamError> {
 
 /// Sets one model parameter by name. The value is checked against its spec; the whole
 /// geometry is checked later by [`ModelParams::validate`].
-pub fn set_model_param(
-    p: &mut ModelParams,
-    name: &str,
-    value: &ParamValue,
-) -> Result<(), ParamError> {
-    let spec =
-        find_spec(MODEL_PARAMS, name).ok_or_else(|| ParamError::Unknown(name.to_string()))?;
+pub fn set_model_param(p: &mut ModelParams, name: &str, value: &ParamValue) -> Result<(), ParamError> {
+    let spec = find_spec(MODEL_PARAMS, name).ok_or_else(|| ParamError::Unknown(name.to_string()))?;
     let v = check_value(spec, value)?;
     let d = match &v {
         ParamValue::Double(d) => *d,
@@ -357,8 +351,7 @@ pub fn set_model_param(
         "stall.calibration_mode" => {
             if let ParamValue::String(s) = &v {
                 // check_value has already limited s to the choices
-                p.stall.calibration_mode =
-                    CalibrationMode::parse(s).unwrap_or(p.stall.calibration_mode);
+                p.stall.calibration_mode = CalibrationMode::parse(s).unwrap_or(p.stall.calibration_mode);
             }
         }
         "stall.calibration_speed" => p.stall.calibration_speed = d,
@@ -382,19 +375,11 @@ pub fn get_model_param(p: &ModelParams, name: &str) -> Option<ParamValue> {
         "wing.root_chord" => d(p.wing.root_chord),
         "wing.thickness_ratio" => d(p.wing.thickness_ratio),
         "bumps.amplitude" => d(p.bumps.amplitude),
-        "bumps.wavenumber" => ParamValue::Integer(
-            p.bumps
-                .modes
-                .first()
-                .map(|m| m.wavenumber as i64)
-                .unwrap_or(1),
-        ),
+        "bumps.wavenumber" => ParamValue::Integer(p.bumps.modes.first().map(|m| m.wavenumber as i64).unwrap_or(1)),
         "fluid.density" => d(p.fluid.density),
         "fluid.kinematic_viscosity" => d(p.fluid.kinematic_viscosity),
         "stall.calibration_angle" => d(p.stall.calibration_angle),
-        "stall.calibration_mode" => {
-            ParamValue::String(p.stall.calibration_mode.as_str().to_string())
-        }
+        "stall.calibration_mode" => ParamValue::String(p.stall.calibration_mode.as_str().to_string()),
         "stall.calibration_speed" => d(p.stall.calibration_speed),
         "stall.post_stall_lift_coefficient" => d(p.stall.post_stall_lift_coefficient),
         "stall.onset_fraction" => d(p.stall.onset_fraction),
@@ -422,8 +407,7 @@ pub fn apply_model_params(
             rest.push((n.clone(), v.clone()));
         }
     }
-    p.validate()
-        .map_err(|e| ParamError::Invalid(e.to_string()))?;
+    p.validate().map_err(|e| ParamError::Invalid(e.to_string()))?;
     Ok((p, rest))
 }
 
@@ -470,7 +454,8 @@ pub const CYCLE_PARAMS: &[ParamSpec] = &[
         unit: "",
         range: None,
         choices: &["on_input", "timer"],
-        description: "on_input: a prediction after each new sample of either input (once both arrived); timer: at cycle.rate_hz",
+        description:
+            "on_input: a prediction after each new sample of either input (once both arrived); timer: at cycle.rate_hz",
     },
     ParamSpec {
         name: "cycle.rate_hz",
@@ -570,14 +555,8 @@ mod cycle_param_tests {
         ];
         let c = cycle_config(&CycleConfig::default(), &a).unwrap();
         assert_eq!(c.mode, CycleMode::Timer { rate_hz: 50.0 });
-        assert_eq!(
-            get_cycle_param(&c, "inputs.timeout"),
-            Some(ParamValue::Double(0.25))
-        );
-        let bad = vec![(
-            "cycle.mode".to_string(),
-            ParamValue::String("sometimes".into()),
-        )];
+        assert_eq!(get_cycle_param(&c, "inputs.timeout"), Some(ParamValue::Double(0.25)));
+        let bad = vec![("cycle.mode".to_string(), ParamValue::String("sometimes".into()))];
         assert!(cycle_config(&CycleConfig::default(), &bad).is_err());
     }
 }

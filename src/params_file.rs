@@ -35,18 +35,13 @@ pub fn key_matches_node(key: &str, fqn: &str) -> bool {
 /// Parses a params file and returns the parameters for node `fqn`, in file order (later
 /// sections override earlier ones when applied in order).
 pub fn parse_params_file(text: &str, fqn: &str) -> Result<Vec<(String, ParamValue)>, ParamError> {
-    let docs = YamlLoader::load_from_str(text)
-        .map_err(|e| ParamError::File(format!("not valid YAML: {e}")))?;
+    let docs = YamlLoader::load_from_str(text).map_err(|e| ParamError::File(format!("not valid YAML: {e}")))?;
     let mut out = Vec::new();
     for doc in &docs {
         let top = match doc {
             Yaml::Hash(h) => h,
             Yaml::Null => continue,
-            _ => {
-                return Err(ParamError::File(
-                    "the top level must be a map of node names".into(),
-                ))
-            }
+            _ => return Err(ParamError::File("the top level must be a map of node names".into())),
         };
         for (k, v) in top {
             let key = k
@@ -55,9 +50,9 @@ pub fn parse_params_file(text: &str, fqn: &str) -> Result<Vec<(String, ParamValu
             if !key_matches_node(key, fqn) {
                 continue;
             }
-            let body = v.as_hash().ok_or_else(|| {
-                ParamError::File(format!("'{key}' must hold a map with ros__parameters"))
-            })?;
+            let body = v
+                .as_hash()
+                .ok_or_else(|| ParamError::File(format!("'{key}' must hold a map with ros__parameters")))?;
             for (bk, bv) in body {
                 match bk.as_str() {
                     Some("ros__parameters") => flatten("", bv, &mut out)?,
@@ -66,9 +61,7 @@ pub fn parse_params_file(text: &str, fqn: &str) -> Result<Vec<(String, ParamValu
                             "'{key}' holds '{other}'; only ros__parameters is understood"
                         )))
                     }
-                    None => {
-                        return Err(ParamError::File(format!("'{key}' holds a non-string key")))
-                    }
+                    None => return Err(ParamError::File(format!("'{key}' holds a non-string key"))),
                 }
             }
         }
@@ -122,11 +115,7 @@ fn scalar(name: &str, y: &Yaml) -> Result<ParamValue, ParamError> {
                 "'{name}': arrays are not used by flipper_lift"
             )))
         }
-        _ => {
-            return Err(ParamError::File(format!(
-                "'{name}' has a value that is not a scalar"
-            )))
-        }
+        _ => return Err(ParamError::File(format!("'{name}' has a value that is not a scalar"))),
     })
 }
 
@@ -165,13 +154,7 @@ mod tests {
     fn malformed_files_are_errors() {
         assert!(parse_params_file("/flipper_lift: [1, 2", "/flipper_lift").is_err());
         assert!(parse_params_file("- 1\n- 2\n", "/flipper_lift").is_err());
-        assert!(
-            parse_params_file("/flipper_lift:\n  params:\n    a: 1\n", "/flipper_lift").is_err()
-        );
-        assert!(parse_params_file(
-            "/flipper_lift:\n  ros__parameters:\n    a: [1, 2]\n",
-            "/flipper_lift"
-        )
-        .is_err());
+        assert!(parse_params_file("/flipper_lift:\n  params:\n    a: 1\n", "/flipper_lift").is_err());
+        assert!(parse_params_file("/flipper_lift:\n  ros__parameters:\n    a: [1, 2]\n", "/flipper_lift").is_err());
     }
 }

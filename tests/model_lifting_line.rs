@@ -32,11 +32,7 @@ fn smooth_wing_has_the_closed_form_g_and_lift_slope() {
     let g = 1.0 / (1.0 + ll.sigma * (1.0 + ll.t));
     for i in 1..50 {
         let th = PI * i as f64 / 50.0;
-        assert!(
-            (g_of(&b, th) - g).abs() < 1e-14,
-            "g({th}) = {} vs {g}",
-            g_of(&b, th)
-        );
+        assert!((g_of(&b, th) - g).abs() < 1e-14, "g({th}) = {} vs {g}", g_of(&b, th));
     }
     let m = Model::new(&p).unwrap();
     let s = p.wing.semi_span;
@@ -62,17 +58,13 @@ fn bumpy_wing_quadrature_matches_the_galerkin_lift() {
     let a = 1f64.to_radians();
     let pr = m.evaluate_direct(2.6, a).unwrap();
     assert_eq!(pr.stall_fraction, 0.0);
-    let rel =
-        (pr.lift_coefficient - m.attached_lift_slope() * a).abs() / (m.attached_lift_slope() * a);
+    let rel = (pr.lift_coefficient - m.attached_lift_slope() * a).abs() / (m.attached_lift_slope() * a);
     assert!(rel < 1e-9, "relative difference {rel}");
 }
 
 #[test]
 fn first_order_terms_are_the_papers_closed_forms() {
-    for p in [
-        ModelParams::default(),
-        ModelParams::default().with_bumps(0.1, 8),
-    ] {
+    for p in [ModelParams::default(), ModelParams::default().with_bumps(0.1, 8)] {
         let ll = numbers(&p);
         let n = p.effective_modes();
         let terms = perturbation_terms(ll.sigma, &p.bumps.modes, n, 1);
@@ -128,19 +120,11 @@ fn galerkin_agrees_with_collocation() {
         let a = solve_collocation(ll, &p.bumps.modes, n).unwrap();
         // C_L/alpha: Galerkin 4 pi s^2 (1 - b1)/A, collocation 4 pi s^2 A1/A
         let rel = ((1.0 - b[0]) - a[0]).abs() / a[0];
-        assert!(
-            rel < 1e-6,
-            "eta {eta} k {k}: 1 - b1 = {} vs A1 = {}",
-            1.0 - b[0],
-            a[0]
-        );
+        assert!(rel < 1e-6, "eta {eta} k {k}: 1 - b1 = {} vs A1 = {}", 1.0 - b[0], a[0]);
         for i in 1..40 {
             let th = PI * (i as f64 - 0.5) / 40.0;
             let (gg, gc) = (g_of(&b, th), g_from_collocation(&a, th));
-            assert!(
-                (gg - gc).abs() < 1e-4,
-                "eta {eta} k {k} theta {th}: {gg} vs {gc}"
-            );
+            assert!((gg - gc).abs() < 1e-4, "eta {eta} k {k} theta {th}: {gg} vs {gc}");
         }
     }
 }
@@ -179,11 +163,7 @@ fn second_order_series_error_shrinks_like_the_third_order() {
         };
         let exact = solve_galerkin(ll, &p.bumps.modes, n).unwrap();
         let s = perturbation_series(ll, &p.bumps.modes, n, 1);
-        exact
-            .iter()
-            .zip(&s)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
+        exact.iter().zip(&s).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
     };
     assert!(e1_first > 3.0 * e1, "first order {e1_first} vs second {e1}");
 }

@@ -93,10 +93,7 @@ fn speed_matches_the_textbook_formula() {
     let a = 0.2;
     for phi in [0.3, 1.0, 2.0, 3.0] {
         // zeta = -eps + (1+eps) e^{i phi}; |1 - zeta^-2|^2 computed in complex arithmetic
-        let (zr, zi) = (
-            -eps + (1.0 + eps) * f64::cos(phi),
-            (1.0 + eps) * f64::sin(phi),
-        );
+        let (zr, zi) = (-eps + (1.0 + eps) * f64::cos(phi), (1.0 + eps) * f64::sin(phi));
         let r2 = zr * zr + zi * zi;
         // zeta^-2 = conj(zeta)^2 / |zeta|^4
         let (cr, ci) = (zr * zr - zi * zi, -2.0 * zr * zi);
@@ -128,11 +125,7 @@ fn no_separation_at_zero_incidence_and_it_creeps_forward() {
         );
         if (2.0..=15.0).contains(&ae.to_degrees()) {
             // MODEL.md: the cusp puts x_s/c between about 0.95 and 0.999
-            assert!(
-                (0.95..0.9995).contains(&x),
-                "x_s/c = {x} at {} deg",
-                ae.to_degrees()
-            );
+            assert!((0.95..0.9995).contains(&x), "x_s/c = {x} at {} deg", ae.to_degrees());
         }
         prev = x;
     }
@@ -146,11 +139,7 @@ fn the_separation_point_is_where_f_reaches_the_threshold() {
         let ae = deg.to_radians();
         let sep = separation(&s, ae, th);
         let f = f_hat(&s, sep.phi, ae);
-        assert!(
-            (f - th.separate).abs() < 1e-9,
-            "F at x_s = {f} vs {}",
-            th.separate
-        );
+        assert!((f - th.separate).abs() < 1e-9, "F at x_s = {f} vs {}", th.separate);
         // and F stays below the threshold between the suction peak and x_s
         let peak = s.suction_peak(ae);
         for i in 1..200 {

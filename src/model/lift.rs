@@ -148,12 +148,7 @@ fn breakpoint_value(edges: &[Edges], id: u32) -> f64 {
 
 /// The position and value of the candidate maximum `at` on the curve given by `edges`
 /// (a point of the curve itself, so never above its true maximum).
-pub fn candidate_value(
-    stations: &[Station],
-    edges: &[Edges],
-    planform_area: f64,
-    at: MaxAt,
-) -> (f64, f64) {
+pub fn candidate_value(stations: &[Station], edges: &[Edges], planform_area: f64, at: MaxAt) -> (f64, f64) {
     let cl = |a: f64| sums(stations, edges, planform_area, a).lift_coefficient;
     match at {
         MaxAt::Zero => (0.0, cl(0.0)),
@@ -179,14 +174,7 @@ pub fn candidate_value(
 
 /// The vertex of the quadratic through (x0, c0), (xm, cm), (x1, c1), xm the midpoint, if
 /// it is a maximum strictly inside; evaluated on the curve.
-fn vertex(
-    x0: f64,
-    x1: f64,
-    c0: f64,
-    cm: f64,
-    c1: f64,
-    cl: impl Fn(f64) -> f64,
-) -> Option<(f64, f64)> {
+fn vertex(x0: f64, x1: f64, c0: f64, cm: f64, c1: f64, cl: impl Fn(f64) -> f64) -> Option<(f64, f64)> {
     let h = 0.5 * (x1 - x0);
     let curv = c0 - 2.0 * cm + c1;
     if curv < 0.0 && h > 0.0 {

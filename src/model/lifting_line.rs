@@ -66,11 +66,7 @@ pub fn coupling_matrix(modes: &[BumpMode], n: usize) -> DMatrix<f64> {
 }
 
 /// Solves the Galerkin system for b (α = 1), returned as b_1..b_N (0-based).
-pub fn solve_galerkin(
-    ll: LiftingLineNumbers,
-    modes: &[BumpMode],
-    n: usize,
-) -> Result<Vec<f64>, GeometryError> {
+pub fn solve_galerkin(ll: LiftingLineNumbers, modes: &[BumpMode], n: usize) -> Result<Vec<f64>, GeometryError> {
     let m = coupling_matrix(modes, n);
     let mut a = m * (ll.sigma * ll.eta);
     for i in 0..n {
@@ -84,7 +80,9 @@ pub fn solve_galerkin(
     rhs[0] = 1.0;
     let lu = a.lu();
     let b = lu.solve(&rhs).ok_or_else(|| GeometryError::Numerical {
-        what: format!("the lifting-line system ({n} modes) is singular; try other numerics.modes or a smaller bumps.amplitude"),
+        what: format!(
+            "the lifting-line system ({n} modes) is singular; try other numerics.modes or a smaller bumps.amplitude"
+        ),
     })?;
     if b.iter().any(|v| !v.is_finite()) {
         return Err(GeometryError::Numerical {
@@ -112,11 +110,7 @@ pub fn g_of(b: &[f64], theta: f64) -> f64 {
 /// Second method: collocation of the monoplane equation at θ_j = jπ/(N+1), j = 1..N.
 /// Unknowns A_n with Γ/(4sU) ∝ Σ A_n sin nθ; returns (A_1..A_N) for α = 1, so that
 /// g(θ) = 1 − Σ n A_n sin nθ / sin θ and C_L/α = 4πs² A_1/A.
-pub fn solve_collocation(
-    ll: LiftingLineNumbers,
-    modes: &[BumpMode],
-    n: usize,
-) -> Result<Vec<f64>, GeometryError> {
+pub fn solve_collocation(ll: LiftingLineNumbers, modes: &[BumpMode], n: usize) -> Result<Vec<f64>, GeometryError> {
     let mut a = DMatrix::zeros(n, n);
     let mut rhs = DVector::zeros(n);
     for j in 0..n {
@@ -138,23 +132,14 @@ pub fn solve_collocation(
 /// g(θ) from the collocation coefficients A_n.
 pub fn g_from_collocation(a: &[f64], theta: f64) -> f64 {
     // Σ n A_n sin nθ / sin θ = Σ n A_n U_{n-1}(cos θ)
-    let weighted: Vec<f64> = a
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (i + 1) as f64 * v)
-        .collect();
+    let weighted: Vec<f64> = a.iter().enumerate().map(|(i, v)| (i + 1) as f64 * v).collect();
     1.0 - g_of(&weighted, theta)
 }
 
 /// Third method: the terms b^{ij} of the perturbation series in η and T (MODEL.md §2),
 /// D b^{ij} = δ_{i0}δ_{j0} e_1 − σ n b^{i,j−1} − σ n (M b^{i−1,j}), D = diag(1 + nσ),
 /// for i + j ≤ `order`; `terms[i][j]` is b^{ij} (α = 1; zero vectors where i + j > order).
-pub fn perturbation_terms(
-    sigma: f64,
-    modes: &[BumpMode],
-    n: usize,
-    order: usize,
-) -> Vec<Vec<Vec<f64>>> {
+pub fn perturbation_terms(sigma: f64, modes: &[BumpMode], n: usize, order: usize) -> Vec<Vec<Vec<f64>>> {
     let m = coupling_matrix(modes, n);
     let mut terms: Vec<Vec<DVector<f64>>> = vec![vec![DVector::zeros(n); order + 1]; order + 1];
     for total in 0..=order {
@@ -182,21 +167,12 @@ pub fn perturbation_terms(
     }
     terms
         .into_iter()
-        .map(|row| {
-            row.into_iter()
-                .map(|v| v.iter().copied().collect())
-                .collect()
-        })
+        .map(|row| row.into_iter().map(|v| v.iter().copied().collect()).collect())
         .collect()
 }
 
 /// The perturbation series summed to total order `order`: b ≈ Σ_{i+j≤order} η^i T^j b^{ij}.
-pub fn perturbation_series(
-    ll: LiftingLineNumbers,
-    modes: &[BumpMode],
-    n: usize,
-    order: usize,
-) -> Vec<f64> {
+pub fn perturbation_series(ll: LiftingLineNumbers, modes: &[BumpMode], n: usize, order: usize) -> Vec<f64> {
     let terms = perturbation_terms(ll.sigma, modes, n, order);
     let mut b = vec![0.0; n];
     for (i, row) in terms.iter().enumerate() {
@@ -217,11 +193,7 @@ pub fn perturbation_series(
 /// b₁⁰'⁰ = 1/(1+σ); b₁⁰'¹ = −σ b₁⁰'⁰/(1+σ); b₁¹'⁰ = 0,
 /// b_q¹'⁰ = −(πq/(8s)) b₁⁰'⁰ (a_{q−1} − a_{q+1})/(1 + qσ) with a_k = c0 s_k, i.e.
 /// −(qσ/2)(s_{q−1} − s_{q+1}) b₁⁰'⁰/(1 + qσ). Returns (b^{00}, b^{01}, b^{10}) as vectors.
-pub fn first_order_closed_form(
-    sigma: f64,
-    modes: &[BumpMode],
-    n: usize,
-) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+pub fn first_order_closed_form(sigma: f64, modes: &[BumpMode], n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let b00_1 = 1.0 / (1.0 + sigma);
     let mut b00 = vec![0.0; n];
     b00[0] = b00_1;

@@ -143,6 +143,12 @@ pub struct Model {
     validity_per_alpha: f64,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SpeedTableChoice {
+    Build,
+    Skip,
+}
+
 #[derive(Debug, Clone)]
 struct SpeedTable {
     ln_lo: f64,
@@ -193,6 +199,18 @@ impl Model {
 
     /// As [`Model::new`] with a choice of downwash.
     pub fn with_downwash(params: &ModelParams, downwash: Downwash) -> Result<Self, GeometryError> {
+        Self::build(params, downwash, SpeedTableChoice::Build)
+    }
+
+    /// A model for curves and direct evaluations only: no speed table is built (start-up in
+    /// milliseconds instead of about a second), and [`Model::evaluate`] falls back to the
+    /// direct computation (tens of milliseconds a call). For the `curve` and `figures`
+    /// commands and tests; never for a control loop.
+    pub fn without_speed_table(params: &ModelParams, downwash: Downwash) -> Result<Self, GeometryError> {
+        Self::build(params, downwash, SpeedTableChoice::Skip)
+    }
+
+    fn build(params: &ModelParams, downwash: Downwash, table: SpeedTableChoice) -> Result<Self, GeometryError> {
         params.validate()?;
         let wing = wing::build(params, downwash)?;
         let alpha_e_cal = params.stall.calibration_angle * wing.g_smooth;
@@ -227,7 +245,9 @@ impl Model {
             .map(|m| m.coefficient.abs() * m.wavenumber as f64)
             .sum();
         model.validity_per_alpha = std::f64::consts::PI * eta * ksum;
-        model.table = model.build_table();
+        if table == SpeedTableChoice::Build {
+            model.table = model.build_table();
+        }
         Ok(model)
     }
 
@@ -338,10 +358,8 @@ impl Model {
             .map(|base| {
                 (0..nc as u32)
                     .filter(|&c| {
-                        (base..base + 4).any(|m| {
-                            candidates[c as usize * nodes + m].1
-                                >= summaries[m].cl_max - 2.0 * lift::NEAR_MAX
-                        })
+                        (base..base + 4)
+                            .any(|m| candidates[c as usize * nodes + m].1 >= summaries[m].cl_max - 2.0 * lift::NEAR_MAX)
                     })
                     .collect()
             })
@@ -490,14 +508,7 @@ impl Model {
         (u.clamp(floor, top), flags)
     }
 
-    fn finish(
-        &self,
-        u: f64,
-        alpha: f64,
-        s: lift::Sums,
-        summary: StallSummary,
-        mut flags: Flags,
-    ) -> Prediction {
+    fn finish(&self, u: f64, alpha: f64, s: lift::Sums, summary: StallSummary, mut flags: Flags) -> Prediction {
         let a = alpha.abs();
         flags.outside_angle_range = a > 30f64.to_radians();
         let q = 0.5 * self.params.fluid.density * u * u;
@@ -518,12 +529,11 @@ impl Model {
 
     /// The per-cycle query: lift, C_L, stall fraction, margins and slope at (U, α), from the
     /// speed table (no separation search). About a microsecond (see `cargo bench`).
-    pub fn evaluate(
-        &self,
-        flow_speed: f64,
-        angle_of_attack: f64,
-    ) -> Result<Prediction, QueryError> {
+    pub fn evaluate(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
+        if self.table.nodes == 0 {
+            return self.evaluate_direct(flow_speed, angle_of_attack);
+        }
         let (u, flags) = self.stall_speed(flow_speed);
         let t = &self.table;
         let (base, w) = t.weights(u);
@@ -549,33 +559,21 @@ impl Model {
                     + w[2] * row[2].alpha_st
                     + w[3] * row[3].alpha_st)
                     .max(0.0),
-                left: (w[0] * row[0].left
-                    + w[1] * row[1].left
-                    + w[2] * row[2].left
-                    + w[3] * row[3].left)
-                    .max(0.0),
-                right: (w[0] * row[0].right
-                    + w[1] * row[1].right
-                    + w[2] * row[2].right
-                    + w[3] * row[3].right)
-                    .max(0.0),
+                left: (w[0] * row[0].left + w[1] * row[1].left + w[2] * row[2].left + w[3] * row[3].left).max(0.0),
+                right: (w[0] * row[0].right + w[1] * row[1].right + w[2] * row[2].right + w[3] * row[3].right).max(0.0),
             };
             acc.add(st, &e, a, sgn);
         }
         let sm = &t.summaries[base..base + 4];
-        let mix = |f: fn(&StallSummary) -> f64| {
-            w[0] * f(&sm[0]) + w[1] * f(&sm[1]) + w[2] * f(&sm[2]) + w[3] * f(&sm[3])
-        };
+        let mix =
+            |f: fn(&StallSummary) -> f64| w[0] * f(&sm[0]) + w[1] * f(&sm[1]) + w[2] * f(&sm[2]) + w[3] * f(&sm[3]);
         let mut best = (0.0, f64::MIN);
         for &c in &t.stencil_candidates[base] {
             let c = c as usize;
             let v = &t.candidates[c * t.nodes + base..c * t.nodes + base + 4];
             let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
             if cl > best.1 {
-                best = (
-                    w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0,
-                    cl,
-                );
+                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
             }
         }
         let summary = StallSummary {
@@ -584,22 +582,12 @@ impl Model {
             cl_max: best.1,
             alpha_full: mix(|s| s.alpha_full),
         };
-        Ok(self.finish(
-            flow_speed,
-            angle_of_attack,
-            acc.finish(self.wing.area),
-            summary,
-            flags,
-        ))
+        Ok(self.finish(flow_speed, angle_of_attack, acc.finish(self.wing.area), summary, flags))
     }
 
     /// The same query by the direct computation: a fresh separation search at every station
     /// at this speed, exact derived angles. Tens of milliseconds; for checks and curves.
-    pub fn evaluate_direct(
-        &self,
-        flow_speed: f64,
-        angle_of_attack: f64,
-    ) -> Result<Prediction, QueryError> {
+    pub fn evaluate_direct(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
         let (u, flags) = self.stall_speed(flow_speed);
         let e = lift::edges_from(&self.stall_angles_at(u));

@@ -33,16 +33,10 @@ pub fn brent<F: FnMut(f64) -> f64>(
         return Err(RootError::NotFinite);
     }
     if fa == 0.0 {
-        return Ok(Root {
-            x: a,
-            evaluations: 0,
-        });
+        return Ok(Root { x: a, evaluations: 0 });
     }
     if fb == 0.0 {
-        return Ok(Root {
-            x: b,
-            evaluations: 0,
-        });
+        return Ok(Root { x: b, evaluations: 0 });
     }
     if fa.signum() == fb.signum() {
         return Err(RootError::NotBracketed { fa, fb });

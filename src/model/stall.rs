@@ -61,6 +61,13 @@ pub fn stall_angle(pr: &StallProblem, guess_alpha_e: f64) -> StallAngle {
     let ae_min = 1e-9;
     let mut a0 = guess_alpha_e.clamp(ae_min, ae_max);
     let mut f0 = f(a0);
+    if f0 == 0.0 {
+        // exactly at the threshold (the smooth wing at α_cal in current_speed mode)
+        return StallAngle {
+            alpha: (a0 / g).min(NEVER),
+            evaluations: evals,
+        };
+    }
     let mut step = (0.01 * a0).max(1e-5);
     let (lo, flo, hi, fhi);
     if f0 > 0.0 {
