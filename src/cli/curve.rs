@@ -1,9 +1,197 @@
-//! `flipper_lift curve`. (In progress.)
+//! `flipper_lift curve`: the lift curve C_L(α) and stall fraction at one speed, as a table,
+//! CSV or SVG, computed directly (a fresh separation search at every station).
+
+use super::plot::{write_svg, Panel, Series, COLORS};
+use crate::model::{Downwash, Model};
+use anyhow::{bail, Context, Result};
+use std::fmt::Write as _;
+use std::path::PathBuf;
 
 /// Arguments of `flipper_lift curve`.
 #[derive(clap::Args, Debug)]
-pub struct CurveArgs {}
+pub struct CurveArgs {
+    /// ROS 2 params file (default: params/humpback_flipper.yaml).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, e.g. --set bumps.amplitude=0.1 (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Flow speed, m/s.
+    #[arg(long, default_value_t = 2.6, value_name = "M_PER_S")]
+    pub speed: f64,
+    /// Angles of attack in degrees: a comma-separated LIST or START:STOP:STEP
+    /// (inclusive; negative angles work: --alpha-deg=-10:10:1).
+    #[arg(long = "alpha-deg", default_value = "0:30:0.5", allow_hyphen_values = true, value_name = "LIST|START:STOP:STEP")]
+    pub alpha_deg: String,
+    /// full: the lifting-line downwash; uniform: g = g_smooth at every station (Fig. 3(b) dashed).
+    #[arg(long, value_enum, default_value_t = DownwashArg::Full)]
+    pub downwash: DownwashArg,
+    /// Print CSV on stdout instead of the table.
+    #[arg(long)]
+    pub csv: bool,
+    /// Also draw C_L and stall fraction against alpha into this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+}
 
-pub fn run(_a: CurveArgs) -> anyhow::Result<()> {
-    anyhow::bail!("not yet")
+/// `--downwash`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DownwashArg {
+    Full,
+    Uniform,
+}
+
+impl From<DownwashArg> for Downwash {
+    fn from(d: DownwashArg) -> Self {
+        match d {
+            DownwashArg::Full => Downwash::Full,
+            DownwashArg::Uniform => Downwash::Uniform,
+        }
+    }
+}
+
+/// Most angles one call computes.
+const MAX_ANGLES: usize = 100_000;
+
+/// Parses `LIST` or `START:STOP:STEP` (degrees).
+pub fn parse_angles_deg(text: &str) -> Result<Vec<f64>> {
+    let num = |s: &str| -> Result<f64> {
+        let v: f64 = s.trim().parse().with_context(|| format!("--alpha-deg: '{s}' is not a number"))?;
+        if !v.is_finite() {
+            bail!("--alpha-deg: '{s}' is not finite");
+        }
+        Ok(v)
+    };
+    let v: Vec<f64> = if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        if parts.len() != 3 {
+            bail!("--alpha-deg: '{text}' is not START:STOP:STEP");
+        }
+        let (a, b, st) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+        if st <= 0.0 {
+            bail!("--alpha-deg: STEP must be > 0, got {st}");
+        }
+        if b < a {
+            bail!("--alpha-deg: STOP {b} is below START {a}");
+        }
+        let n = ((b - a) / st + 1e-9).floor() as usize + 1;
+        if n > MAX_ANGLES {
+            bail!("--alpha-deg: {n} angles is more than {MAX_ANGLES}");
+        }
+        (0..n).map(|i| a + st * i as f64).collect()
+    } else {
+        text.split(',').map(num).collect::<Result<_>>()?
+    };
+    if v.is_empty() {
+        bail!("--alpha-deg: no angles");
+    }
+    if let Some(bad) = v.iter().find(|a| a.abs() >= 90.0) {
+        bail!("--alpha-deg: {bad} deg is outside (-90, 90)");
+    }
+    Ok(v)
+}
+
+/// Runs `flipper_lift curve`.
+pub fn run(a: CurveArgs) -> Result<()> {
+    let params = super::load_model_params(a.params.as_deref(), &a.set)?;
+    if !(a.speed.is_finite() && a.speed > 0.0) {
+        bail!("--speed must be a finite speed > 0 m/s, got {}", a.speed);
+    }
+    let alphas_deg = parse_angles_deg(&a.alpha_deg)?;
+    let alphas: Vec<f64> = alphas_deg.iter().map(|d| d.to_radians()).collect();
+    let model = Model::without_speed_table(&params, a.downwash.into()).context("building the model")?;
+    let curve = model.curve(a.speed, &alphas)?;
+    let mut out = String::new();
+    if a.csv {
+        out.push_str("alpha_deg,lift_coefficient,stall_fraction,lift,stall_margin_deg,onset_margin_deg\n");
+        for (d, p) in alphas_deg.iter().zip(&curve.points) {
+            writeln!(
+                out,
+                "{d},{:.9},{:.9},{:.6},{:.6},{:.6}",
+                p.lift_coefficient,
+                p.stall_fraction,
+                p.lift,
+                p.stall_margin.to_degrees(),
+                p.onset_margin.to_degrees()
+            )?;
+        }
+    } else {
+        writeln!(
+            out,
+            "flipper_lift curve: U = {} m/s, eta = {}, k = {}, downwash {:?}",
+            a.speed,
+            params.bumps.amplitude,
+            params.max_wavenumber(),
+            a.downwash
+        )?;
+        writeln!(out, "{:>9} {:>9} {:>9} {:>12} {:>11} {:>11}", "alpha_deg", "C_L", "stalled", "lift_N", "margin_deg", "onset_deg")?;
+        for (d, p) in alphas_deg.iter().zip(&curve.points) {
+            writeln!(
+                out,
+                "{d:>9.2} {:>9.5} {:>9.5} {:>12.1} {:>11.3} {:>11.3}",
+                p.lift_coefficient,
+                p.stall_fraction,
+                p.lift,
+                p.stall_margin.to_degrees(),
+                p.onset_margin.to_degrees()
+            )?;
+        }
+        let s = curve.summary;
+        writeln!(
+            out,
+            "summary: alpha_onset = {:.3} deg, alpha_CLmax = {:.3} deg, C_L,max = {:.5}, alpha_full = {:.3} deg",
+            s.alpha_onset.to_degrees(),
+            s.alpha_clmax.to_degrees(),
+            s.cl_max,
+            s.alpha_full.to_degrees()
+        )?;
+        if curve.flags.below_speed_floor {
+            writeln!(out, "note: speed below stall.speed_floor: stall evaluated at the floor")?;
+        }
+        if curve.flags.above_max_speed {
+            writeln!(out, "note: speed above numerics.max_speed: stall evaluated at that speed")?;
+        }
+    }
+    print!("{out}");
+    if let Some(svg) = &a.svg {
+        let cl: Vec<(f64, f64)> = alphas_deg.iter().zip(&curve.points).map(|(d, p)| (*d, p.lift_coefficient)).collect();
+        let sf: Vec<(f64, f64)> = alphas_deg.iter().zip(&curve.points).map(|(d, p)| (*d, p.stall_fraction)).collect();
+        let title = format!("eta = {}, k = {}, U = {} m/s", params.bumps.amplitude, params.max_wavenumber(), a.speed);
+        write_svg(
+            svg,
+            &[
+                Panel {
+                    title: format!("Lift coefficient ({title})"),
+                    x_label: "angle of attack (deg)".into(),
+                    y_label: "C_L".into(),
+                    series: vec![Series { name: String::new(), points: cl, color: COLORS[3], dashed: false }],
+                },
+                Panel {
+                    title: "Stalled fraction of the planform".into(),
+                    x_label: "angle of attack (deg)".into(),
+                    y_label: "stall fraction".into(),
+                    series: vec![Series { name: String::new(), points: sf, color: COLORS[1], dashed: false }],
+                },
+            ],
+            800,
+            360,
+        )?;
+        eprintln!("wrote {}", svg.display());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_angles_deg;
+
+    #[test]
+    fn angle_lists_and_ranges() {
+        assert_eq!(parse_angles_deg("-10:10:5").unwrap(), vec![-10.0, -5.0, 0.0, 5.0, 10.0]);
+        assert_eq!(parse_angles_deg("1, 2.5,-3").unwrap(), vec![1.0, 2.5, -3.0]);
+        assert_eq!(parse_angles_deg("0:30:0.5").unwrap().len(), 61);
+        for bad in ["", "a", "0:10", "0:10:0", "10:0:1", "95", "0:1:1e-9", "nan"] {
+            assert!(parse_angles_deg(bad).is_err(), "{bad}");
+        }
+    }
 }

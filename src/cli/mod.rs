@@ -2,6 +2,7 @@
 //! shared by every command that takes `--params FILE --set NAME=VALUE`.
 
 pub mod curve;
+pub mod plot;
 pub mod figures;
 
 use crate::model::ModelParams;
