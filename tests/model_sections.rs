@@ -164,3 +164,27 @@ fn speed_only_scales_the_thresholds() {
     let ae = 0.15;
     assert!(separation(&s, ae, t10).x_s > separation(&s, ae, t1).x_s);
 }
+
+#[test]
+fn suction_peak_is_the_maximum_of_the_surface_speed() {
+    // against a brute-force scan on 200 000 points
+    for tc in [0.15, 0.23, 0.3] {
+        let s = Section::with_thickness_ratio(tc).unwrap();
+        for deg in [0.0f64, 2.0, 6.0, 12.0, 20.0, 30.0, 45.0] {
+            let ae = deg.to_radians();
+            let n = 200_000;
+            let (mut best_phi, mut best_q) = (0.0, f64::MIN);
+            for i in 1..n {
+                let phi = PI * i as f64 / n as f64;
+                let q = s.speed_squared(phi, ae);
+                if q > best_q {
+                    best_q = q;
+                    best_phi = phi;
+                }
+            }
+            let phi = s.suction_peak(ae);
+            assert!((phi - best_phi).abs() < 2.0 * PI / n as f64, "tc {tc} alpha {deg}: {phi} vs {best_phi}");
+            assert!(s.speed_squared(phi, ae) >= best_q - 1e-12);
+        }
+    }
+}

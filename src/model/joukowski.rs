@@ -189,28 +189,39 @@ impl Section {
         }
     }
 
-    /// φ of the suction peak (the maximum of u on the top surface) for α_e ≥ 0.
+    /// φ of the suction peak (the maximum of u on the top surface) for α_e ≥ 0: a coarse
+    /// scan of (u/U)² on 32 points of φ ∈ [0.25π, π) (the peak lies upstream of the maximum
+    /// thickness for α_e ≥ 0), then Brent's method on the analytic d ln(u/U)²/dφ.
     pub fn suction_peak(&self, alpha_e: f64) -> f64 {
-        // coarse scan, then golden section around the best
-        let n = 256;
+        let n = 32;
         let pi = std::f64::consts::PI;
+        let start = 0.25 * pi;
+        let h = (pi - start) / n as f64;
         let mut best = (0usize, f64::MIN);
         for i in 1..n {
-            let phi = pi * i as f64 / n as f64;
+            let phi = start + h * i as f64;
             let q = self.speed_squared(phi, alpha_e);
             if q > best.1 {
                 best = (i, q);
             }
         }
-        let h = pi / n as f64;
-        let mut lo = (best.0 as f64 - 1.0) * h;
-        let mut hi = ((best.0 + 1) as f64 * h).min(pi);
+        let lo = start + (best.0 as f64 - 1.0) * h;
+        let hi = (start + (best.0 + 1) as f64 * h).min(pi);
+        // the maximum is where d ln q/dφ changes sign from + to −: Brent on the analytic
+        // derivative, golden section if the coarse bracket does not hold a sign change
+        let (dlo, dhi) = (self.dlnq_dphi(lo.max(1e-12), alpha_e), self.dlnq_dphi(hi, alpha_e));
+        if dlo > 0.0 && dhi < 0.0 {
+            if let Ok(r) = super::roots::brent(|p| self.dlnq_dphi(p, alpha_e), lo.max(1e-12), hi, dlo, dhi, 1e-12, 100) {
+                return r.x;
+            }
+        }
+        let (mut lo, mut hi) = (lo, hi);
         let f = |p: f64| self.speed_squared(p, alpha_e);
         let gr = 0.5 * (5f64.sqrt() - 1.0);
         let mut x1 = hi - gr * (hi - lo);
         let mut x2 = lo + gr * (hi - lo);
         let (mut f1, mut f2) = (f(x1), f(x2));
-        while hi - lo > 1e-11 {
+        while hi - lo > 1e-10 {
             if f1 > f2 {
                 hi = x2;
                 x2 = x1;

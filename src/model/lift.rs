@@ -272,4 +272,4 @@ pub fn summarize(
 }
 
 /// Candidates of the maximum kept per speed node: points of the curve within this of C_L,max.
-pub const NEAR_MAX: f64 = 2e-3;
+pub const NEAR_MAX: f64 = 5e-4;

@@ -359,7 +359,7 @@ impl Model {
                 (0..nc as u32)
                     .filter(|&c| {
                         (base..base + 4)
-                            .any(|m| candidates[c as usize * nodes + m].1 >= summaries[m].cl_max - 2.0 * lift::NEAR_MAX)
+                            .any(|m| candidates[c as usize * nodes + m].1 >= summaries[m].cl_max - lift::NEAR_MAX)
                     })
                     .collect()
             })

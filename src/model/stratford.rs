@@ -70,12 +70,12 @@ pub fn f_hat(section: &Section, phi: f64, alpha_e: f64) -> f64 {
 
 /// Smallest φ of the search grid (x̂ within about 1e-14 of the trailing edge).
 pub const PHI_MIN: f64 = 1e-7;
-const N_UNIFORM: usize = 40;
-const N_GEOMETRIC: usize = 72;
+const N_UNIFORM: usize = 28;
+const N_GEOMETRIC: usize = 56;
 const PHI_SPLIT: f64 = 0.6;
 
 /// The search grid from the suction peak `phi_peak` down to [`PHI_MIN`]: uniform to
-/// φ = 0.6, then geometric (ratio about 0.84).
+/// φ = 0.6, then geometric (ratio about 0.79).
 fn grid(phi_peak: f64, mut visit: impl FnMut(f64) -> bool) {
     let split = PHI_SPLIT.min(phi_peak);
     if phi_peak > split {

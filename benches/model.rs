@@ -1,0 +1,99 @@
+//! Model benchmark (issue: per-cycle speed). Run: `cargo bench --bench model`.
+//!
+//! On the default humpback parameters it measures, in one run:
+//!   (a) the per-cycle query `Model::evaluate` with U and α changing every call
+//!       (seeded pseudo-random U in [0.5, 4] m/s, α in [−20°, 25°]);
+//!   (b) one direct evaluation `Model::evaluate_direct` (a fresh separation search at every
+//!       station) at one (U, α);
+//!   (c) building the model from parameters (`Model::new`).
+//! and prints medians, the ratio (b)/(a) and the accuracy of (a) against (b) at the same
+//! queries. Targets: (a) ≤ 2 µs median, (b)/(a) ≥ 10 000, (c) ≤ 2 s.
+//! `FLIPPER_LIFT_BENCH_QUICK=1` shortens it.
+
+use flipper_lift::model::{Model, ModelParams};
+use std::hint::black_box;
+use std::time::Instant;
+
+/// xorshift64*: seeded, reproducible inputs.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    // cargo bench passes --bench; ignore arguments
+    let quick = std::env::var_os("FLIPPER_LIFT_BENCH_QUICK").is_some();
+    let p = ModelParams::default();
+
+    // (c) build
+    let builds = if quick { 2 } else { 5 };
+    let mut tb = Vec::new();
+    let mut model = None;
+    for _ in 0..builds {
+        let t = Instant::now();
+        model = Some(black_box(Model::new(black_box(&p)).expect("default parameters build")));
+        tb.push(t.elapsed().as_secs_f64());
+    }
+    let model = model.expect("built");
+    let build = median(&mut tb);
+
+    // queries, U and alpha changing every call
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let n_q = 4096;
+    let queries: Vec<(f64, f64)> = (0..n_q)
+        .map(|_| (0.5 + 3.5 * rng.next(), (-20.0 + 45.0 * rng.next()).to_radians()))
+        .collect();
+    // (a) per-cycle: batches of all queries, median per call
+    let batches = if quick { 20 } else { 200 };
+    let mut ta = Vec::new();
+    for _ in 0..batches {
+        let t = Instant::now();
+        let mut acc = 0.0;
+        for &(u, a) in &queries {
+            acc += model.evaluate(black_box(u), black_box(a)).map(|r| r.lift).unwrap_or(0.0);
+        }
+        black_box(acc);
+        ta.push(t.elapsed().as_secs_f64() / n_q as f64);
+    }
+    let per_cycle = median(&mut ta);
+
+    // (b) direct, and the accuracy of (a) at the same queries
+    let n_d = if quick { 5 } else { 25 };
+    let mut td = Vec::new();
+    let (mut dcl, mut dsf, mut dang) = (0.0f64, 0.0f64, 0.0f64);
+    for &(u, a) in queries.iter().take(n_d) {
+        let t = Instant::now();
+        let d = model.evaluate_direct(black_box(u), black_box(a)).expect("valid query");
+        td.push(t.elapsed().as_secs_f64());
+        let f = model.evaluate(u, a).expect("valid query");
+        dcl = dcl.max((f.lift_coefficient - d.lift_coefficient).abs());
+        dsf = dsf.max((f.stall_fraction - d.stall_fraction).abs());
+        for (x, y) in [
+            (f.summary.alpha_onset, d.summary.alpha_onset),
+            (f.summary.alpha_clmax, d.summary.alpha_clmax),
+            (f.summary.alpha_full, d.summary.alpha_full),
+        ] {
+            dang = dang.max((x - y).abs().to_degrees());
+        }
+    }
+    let direct = median(&mut td);
+
+    println!("flipper_lift model benchmark (default humpback parameters, {} stations, {} speed nodes)", model.stations().len(), model.table_nodes());
+    println!("(c) build Model::new          median {:>10.3} ms   target <= 2000 ms", build * 1e3);
+    println!("(b) direct evaluation         median {:>10.3} ms", direct * 1e3);
+    println!("(a) per-cycle evaluate        median {:>10.3} us   target <= 2 us", per_cycle * 1e6);
+    println!("    ratio (b)/(a)                    {:>10.0}      target >= 10000", direct / per_cycle);
+    println!(
+        "    accuracy of (a) vs (b) over {n_d} queries: |dC_L| <= {dcl:.2e}, |d stall fraction| <= {dsf:.2e}, |d derived angle| <= {dang:.2e} deg"
+    );
+}
