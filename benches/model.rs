@@ -60,7 +60,10 @@ fn main() {
         let t = Instant::now();
         let mut acc = 0.0;
         for &(u, a) in &queries {
-            acc += model.evaluate(black_box(u), black_box(a)).map(|r| r.lift).unwrap_or(0.0);
+            acc += model
+                .evaluate(black_box(u), black_box(a))
+                .map(|r| r.lift)
+                .unwrap_or(0.0);
         }
         black_box(acc);
         ta.push(t.elapsed().as_secs_f64() / n_q as f64);
@@ -88,11 +91,24 @@ fn main() {
     }
     let direct = median(&mut td);
 
-    println!("flipper_lift model benchmark (default humpback parameters, {} stations, {} speed nodes)", model.stations().len(), model.table_nodes());
-    println!("(c) build Model::new          median {:>10.3} ms   target <= 2000 ms", build * 1e3);
+    println!(
+        "flipper_lift model benchmark (default humpback parameters, {} stations, {} speed nodes)",
+        model.stations().len(),
+        model.table_nodes()
+    );
+    println!(
+        "(c) build Model::new          median {:>10.3} ms   target <= 2000 ms",
+        build * 1e3
+    );
     println!("(b) direct evaluation         median {:>10.3} ms", direct * 1e3);
-    println!("(a) per-cycle evaluate        median {:>10.3} us   target <= 2 us", per_cycle * 1e6);
-    println!("    ratio (b)/(a)                    {:>10.0}      target >= 10000", direct / per_cycle);
+    println!(
+        "(a) per-cycle evaluate        median {:>10.3} us   target <= 2 us",
+        per_cycle * 1e6
+    );
+    println!(
+        "    ratio (b)/(a)                    {:>10.0}      target >= 10000",
+        direct / per_cycle
+    );
     println!(
         "    accuracy of (a) vs (b) over {n_d} queries: |dC_L| <= {dcl:.2e}, |d stall fraction| <= {dsf:.2e}, |d derived angle| <= {dang:.2e} deg"
     );

@@ -1,7 +1,5 @@
 use flipper_lift::model::*;
 fn main() {
-    modes();
-    return;
     let m = Model::new(&ModelParams::default()).unwrap();
     let u = 2.4294;
     let al: Vec<f64> = (0..=200).map(|i| (10.5 + i as f64 * 0.01).to_radians()).collect();

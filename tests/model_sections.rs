@@ -183,7 +183,10 @@ fn suction_peak_is_the_maximum_of_the_surface_speed() {
                 }
             }
             let phi = s.suction_peak(ae);
-            assert!((phi - best_phi).abs() < 2.0 * PI / n as f64, "tc {tc} alpha {deg}: {phi} vs {best_phi}");
+            assert!(
+                (phi - best_phi).abs() < 2.0 * PI / n as f64,
+                "tc {tc} alpha {deg}: {phi} vs {best_phi}"
+            );
             assert!(s.speed_squared(phi, ae) >= best_q - 1e-12);
         }
     }

@@ -21,7 +21,12 @@ pub struct CurveArgs {
     pub speed: f64,
     /// Angles of attack in degrees: a comma-separated LIST or START:STOP:STEP
     /// (inclusive; negative angles work: --alpha-deg=-10:10:1).
-    #[arg(long = "alpha-deg", default_value = "0:30:0.5", allow_hyphen_values = true, value_name = "LIST|START:STOP:STEP")]
+    #[arg(
+        long = "alpha-deg",
+        default_value = "0:30:0.5",
+        allow_hyphen_values = true,
+        value_name = "LIST|START:STOP:STEP"
+    )]
     pub alpha_deg: String,
     /// full: the lifting-line downwash; uniform: g = g_smooth at every station (Fig. 3(b) dashed).
     #[arg(long, value_enum, default_value_t = DownwashArg::Full)]
@@ -56,7 +61,10 @@ const MAX_ANGLES: usize = 100_000;
 /// Parses `LIST` or `START:STOP:STEP` (degrees).
 pub fn parse_angles_deg(text: &str) -> Result<Vec<f64>> {
     let num = |s: &str| -> Result<f64> {
-        let v: f64 = s.trim().parse().with_context(|| format!("--alpha-deg: '{s}' is not a number"))?;
+        let v: f64 = s
+            .trim()
+            .parse()
+            .with_context(|| format!("--alpha-deg: '{s}' is not a number"))?;
         if !v.is_finite() {
             bail!("--alpha-deg: '{s}' is not finite");
         }
@@ -124,7 +132,11 @@ pub fn run(a: CurveArgs) -> Result<()> {
             params.max_wavenumber(),
             a.downwash
         )?;
-        writeln!(out, "{:>9} {:>9} {:>9} {:>12} {:>11} {:>11}", "alpha_deg", "C_L", "stalled", "lift_N", "margin_deg", "onset_deg")?;
+        writeln!(
+            out,
+            "{:>9} {:>9} {:>9} {:>12} {:>11} {:>11}",
+            "alpha_deg", "C_L", "stalled", "lift_N", "margin_deg", "onset_deg"
+        )?;
         for (d, p) in alphas_deg.iter().zip(&curve.points) {
             writeln!(
                 out,
@@ -149,14 +161,30 @@ pub fn run(a: CurveArgs) -> Result<()> {
             writeln!(out, "note: speed below stall.speed_floor: stall evaluated at the floor")?;
         }
         if curve.flags.above_max_speed {
-            writeln!(out, "note: speed above numerics.max_speed: stall evaluated at that speed")?;
+            writeln!(
+                out,
+                "note: speed above numerics.max_speed: stall evaluated at that speed"
+            )?;
         }
     }
     print!("{out}");
     if let Some(svg) = &a.svg {
-        let cl: Vec<(f64, f64)> = alphas_deg.iter().zip(&curve.points).map(|(d, p)| (*d, p.lift_coefficient)).collect();
-        let sf: Vec<(f64, f64)> = alphas_deg.iter().zip(&curve.points).map(|(d, p)| (*d, p.stall_fraction)).collect();
-        let title = format!("eta = {}, k = {}, U = {} m/s", params.bumps.amplitude, params.max_wavenumber(), a.speed);
+        let cl: Vec<(f64, f64)> = alphas_deg
+            .iter()
+            .zip(&curve.points)
+            .map(|(d, p)| (*d, p.lift_coefficient))
+            .collect();
+        let sf: Vec<(f64, f64)> = alphas_deg
+            .iter()
+            .zip(&curve.points)
+            .map(|(d, p)| (*d, p.stall_fraction))
+            .collect();
+        let title = format!(
+            "eta = {}, k = {}, U = {} m/s",
+            params.bumps.amplitude,
+            params.max_wavenumber(),
+            a.speed
+        );
         write_svg(
             svg,
             &[
@@ -164,13 +192,23 @@ pub fn run(a: CurveArgs) -> Result<()> {
                     title: format!("Lift coefficient ({title})"),
                     x_label: "angle of attack (deg)".into(),
                     y_label: "C_L".into(),
-                    series: vec![Series { name: String::new(), points: cl, color: COLORS[3], dashed: false }],
+                    series: vec![Series {
+                        name: String::new(),
+                        points: cl,
+                        color: COLORS[3],
+                        dashed: false,
+                    }],
                 },
                 Panel {
                     title: "Stalled fraction of the planform".into(),
                     x_label: "angle of attack (deg)".into(),
                     y_label: "stall fraction".into(),
-                    series: vec![Series { name: String::new(), points: sf, color: COLORS[1], dashed: false }],
+                    series: vec![Series {
+                        name: String::new(),
+                        points: sf,
+                        color: COLORS[1],
+                        dashed: false,
+                    }],
                 },
             ],
             800,

@@ -55,7 +55,12 @@ fn fig2(dir: &Path) -> Result<()> {
             writeln!(csv, "{name},{theta_deg},{:.6},{:.6}", p.x, p.cp)?;
             pts.push((p.x, p.cp));
         }
-        series.push(Series { name: format!("{name} (theta = {theta_deg} deg, t/c = {tc:.4})"), points: pts, color, dashed: false });
+        series.push(Series {
+            name: format!("{name} (theta = {theta_deg} deg, t/c = {tc:.4})"),
+            points: pts,
+            color,
+            dashed: false,
+        });
     }
     write(
         dir,
@@ -89,7 +94,12 @@ fn fig3a(dir: &Path, speed: f64) -> Result<()> {
             title: "Fig. 3(a): local stall angle against thickness ratio".into(),
             x_label: "t/c".into(),
             y_label: "stall angle (deg)".into(),
-            series: vec![Series { name: String::new(), points: pts, color: COLORS[3], dashed: false }],
+            series: vec![Series {
+                name: String::new(),
+                points: pts,
+                color: COLORS[3],
+                dashed: false,
+            }],
         }],
     )
 }
@@ -102,10 +112,18 @@ fn fig3b(dir: &Path, speed: f64) -> Result<()> {
     let uni = model(0.1, 36, Downwash::Uniform)?.curve(speed, &rad)?;
     let mut csv = String::from("alpha_deg,stalled_percent_full_downwash,stalled_percent_uniform_downwash\n");
     for (i, d) in al.iter().enumerate() {
-        writeln!(csv, "{d:.2},{:.6},{:.6}", 100.0 * full.points[i].stall_fraction, 100.0 * uni.points[i].stall_fraction)?;
+        writeln!(
+            csv,
+            "{d:.2},{:.6},{:.6}",
+            100.0 * full.points[i].stall_fraction,
+            100.0 * uni.points[i].stall_fraction
+        )?;
     }
     let pts = |c: &crate::model::Curve| -> Vec<(f64, f64)> {
-        al.iter().zip(&c.points).map(|(d, p)| (*d, 100.0 * p.stall_fraction)).collect()
+        al.iter()
+            .zip(&c.points)
+            .map(|(d, p)| (*d, 100.0 * p.stall_fraction))
+            .collect()
     };
     write(
         dir,
@@ -116,8 +134,18 @@ fn fig3b(dir: &Path, speed: f64) -> Result<()> {
             x_label: "angle of attack (deg)".into(),
             y_label: "stalled area (%)".into(),
             series: vec![
-                Series { name: "full downwash".into(), points: pts(&full), color: COLORS[0], dashed: false },
-                Series { name: "uniform downwash".into(), points: pts(&uni), color: COLORS[0], dashed: true },
+                Series {
+                    name: "full downwash".into(),
+                    points: pts(&full),
+                    color: COLORS[0],
+                    dashed: false,
+                },
+                Series {
+                    name: "uniform downwash".into(),
+                    points: pts(&uni),
+                    color: COLORS[0],
+                    dashed: true,
+                },
             ],
         }],
     )
@@ -128,10 +156,20 @@ fn fig3b(dir: &Path, speed: f64) -> Result<()> {
 fn fig4a(dir: &Path, speed: f64) -> Result<()> {
     let al = alphas_deg(0.0, 26.0, 0.1);
     let rad: Vec<f64> = al.iter().map(|d| d.to_radians()).collect();
-    let mut cols = vec![("eta0".to_string(), model(0.0, 16, Downwash::Full)?.curve(speed, &rad)?, COLORS[0], false)];
+    let mut cols = vec![(
+        "eta0".to_string(),
+        model(0.0, 16, Downwash::Full)?.curve(speed, &rad)?,
+        COLORS[0],
+        false,
+    )];
     for (eta, color) in [(0.025, COLORS[1]), (0.05, COLORS[2]), (0.12, COLORS[3])] {
         for (k, dashed) in [(16u32, false), (8, true)] {
-            cols.push((format!("eta{eta}_k{k}"), model(eta, k, Downwash::Full)?.curve(speed, &rad)?, color, dashed));
+            cols.push((
+                format!("eta{eta}_k{k}"),
+                model(eta, k, Downwash::Full)?.curve(speed, &rad)?,
+                color,
+                dashed,
+            ));
         }
     }
     let mut csv = String::from("alpha_deg");
@@ -150,7 +188,11 @@ fn fig4a(dir: &Path, speed: f64) -> Result<()> {
         .iter()
         .map(|(n, c, color, dashed)| Series {
             name: n.replace('_', " "),
-            points: al.iter().zip(&c.points).map(|(d, p)| (*d, p.lift_coefficient)).collect(),
+            points: al
+                .iter()
+                .zip(&c.points)
+                .map(|(d, p)| (*d, p.lift_coefficient))
+                .collect(),
             color: *color,
             dashed: *dashed,
         })

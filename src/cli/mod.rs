@@ -2,8 +2,8 @@
 //! shared by every command that takes `--params FILE --set NAME=VALUE`.
 
 pub mod curve;
-pub mod plot;
 pub mod figures;
+pub mod plot;
 
 use crate::model::ModelParams;
 use crate::params::{apply_model_params, find_spec, parse_value_text, split_assignment, ParamValue, MODEL_PARAMS};

@@ -211,7 +211,8 @@ impl Section {
         // derivative, golden section if the coarse bracket does not hold a sign change
         let (dlo, dhi) = (self.dlnq_dphi(lo.max(1e-12), alpha_e), self.dlnq_dphi(hi, alpha_e));
         if dlo > 0.0 && dhi < 0.0 {
-            if let Ok(r) = super::roots::brent(|p| self.dlnq_dphi(p, alpha_e), lo.max(1e-12), hi, dlo, dhi, 1e-12, 100) {
+            if let Ok(r) = super::roots::brent(|p| self.dlnq_dphi(p, alpha_e), lo.max(1e-12), hi, dlo, dhi, 1e-12, 100)
+            {
                 return r.x;
             }
         }

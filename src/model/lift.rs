@@ -86,6 +86,11 @@ impl Accumulator {
         self.slope += (1.0 - f) * st.attached - df * (st.attached * a - st.stalled);
     }
 
+    /// Starts from sums already made (lift per ρU², stalled area, slope numerator).
+    pub fn from_sums(lift: f64, area: f64, slope: f64) -> Self {
+        Accumulator { lift, area, slope }
+    }
+
     /// Adds a station known to be attached (stalled fraction 0).
     #[inline(always)]
     pub fn add_attached(&mut self, st: &Station, a: f64, sgn: f64) {
@@ -123,6 +128,28 @@ pub fn sums(stations: &[Station], edges: &[Edges], planform_area: f64, alpha: f6
 
 /// Largest |α| of interest, rad (the stall angle of a station that never stalls).
 const TOP: f64 = super::stall::NEVER;
+
+/// α_onset and α_full: where the (non-decreasing) stall fraction first reaches `onset` and
+/// `full`, by bisection to 1e-16 rad; [`TOP`] where it never does.
+pub fn levels(stations: &[Station], edges: &[Edges], planform_area: f64, onset: f64, full: f64) -> (f64, f64) {
+    let sf = |a: f64| sums(stations, edges, planform_area, a).stall_fraction;
+    let level = |target: f64| -> f64 {
+        if sf(TOP) < target {
+            return TOP;
+        }
+        let (mut lo, mut hi) = (0.0, TOP);
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if sf(mid) >= target {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    };
+    (level(onset), level(full))
+}
 
 /// Where on the curve a maximum of C_L sits, by the identity of the breakpoints that make
 /// it: a breakpoint is (station index, 0 = centre α_st / 1 = left edge / 2 = right edge).
@@ -197,24 +224,7 @@ pub fn summarize(
     onset: f64,
     full: f64,
 ) -> (StallSummary, Vec<MaxAt>) {
-    let sf = |a: f64| sums(stations, edges, planform_area, a).stall_fraction;
-    let level = |target: f64| -> f64 {
-        if sf(TOP) < target {
-            return TOP;
-        }
-        let (mut lo, mut hi) = (0.0, TOP);
-        for _ in 0..64 {
-            let mid = 0.5 * (lo + hi);
-            if sf(mid) >= target {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        hi
-    };
-    let alpha_onset = level(onset);
-    let alpha_full = level(full);
+    let (alpha_onset, alpha_full) = levels(stations, edges, planform_area, onset, full);
     // breakpoints of the piecewise-linear fractions, with their identities
     let mut bp: Vec<(f64, u32)> = Vec::with_capacity(3 * edges.len());
     for (j, e) in edges.iter().enumerate() {
@@ -272,4 +282,4 @@ pub fn summarize(
 }
 
 /// Candidates of the maximum kept per speed node: points of the curve within this of C_L,max.
-pub const NEAR_MAX: f64 = 5e-4;
+pub const NEAR_MAX: f64 = 1e-4;

@@ -143,6 +143,50 @@ pub struct Model {
     validity_per_alpha: f64,
 }
 
+/// `f(0..n)` on all cores (plain scoped threads, interleaved; no I/O).
+fn par_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+        .clamp(1, 8);
+    if threads == 1 || n < 2 {
+        return (0..n).map(f).collect();
+    }
+    let mut out: Vec<Option<T>> = (0..n).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let f = &f;
+        let handles: Vec<_> = (0..threads)
+            .map(|t| scope.spawn(move || (t..n).step_by(threads).map(|i| (i, f(i))).collect::<Vec<_>>()))
+            .collect();
+        for h in handles {
+            if let Ok(v) = h.join() {
+                for (i, x) in v {
+                    out[i] = Some(x);
+                }
+            }
+        }
+    });
+    // a panicking worker would leave holes: fill them serially (never expected)
+    out.into_iter()
+        .enumerate()
+        .map(|(i, x)| x.unwrap_or_else(|| f(i)))
+        .collect()
+}
+
+/// Stencil start and 4-point Lagrange weights at fractional node position `x` on a uniform
+/// grid of `nodes` nodes (the stencil is shifted inwards at the ends).
+#[inline]
+fn lagrange4(x: f64, nodes: usize) -> (usize, [f64; 4]) {
+    let i = (x.floor() as isize).clamp(0, nodes as isize - 2) as usize;
+    let base = i.saturating_sub(1).min(nodes - 4);
+    let t = x - base as f64;
+    let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
+    let w1 = t * (t - 2.0) * (t - 3.0) / 2.0;
+    let w2 = -t * (t - 1.0) * (t - 3.0) / 2.0;
+    let w3 = t * (t - 1.0) * (t - 2.0) / 6.0;
+    (base, [w0, w1, w2, w3])
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SpeedTableChoice {
     Build,
@@ -156,34 +200,59 @@ struct SpeedTable {
     nodes: usize,
     /// Edges per station per node: index j * nodes + m.
     edges: Vec<lift::Edges>,
-    summaries: Vec<StallSummary>,
-    /// Candidate maxima of C_L: for each, (α, C_L) at every node (index c * nodes + m).
-    /// The candidates are the maxima found at any node; the query takes the largest
-    /// interpolated C_L among them, so a switch of the global maximum from one local
-    /// maximum to another between nodes is followed instead of smeared.
-    candidates: Vec<(f64, f64)>,
-    n_candidates: usize,
-    /// Per stencil start `base` (0..nodes − 3): the candidates worth comparing there.
-    stencil_candidates: Vec<Vec<u32>>,
     /// Per stencil start and station (index base * n_st + j): bounds (lo, hi) of the
     /// interpolated α_st and edges over that stencil. |α| ≤ lo: the station is attached,
     /// |α| ≥ hi: stalled, without interpolating.
     bounds: Vec<(f64, f64)>,
+    /// Per stencil start and |α| bin (index base * BINS + b): the sums of the stations that
+    /// are attached or stalled over the whole bin, and the range of `members` holding the
+    /// others, which the query sums one by one.
+    bins: Vec<Bin>,
+    members: Vec<u16>,
+    /// The derived angles on a grid SUB times finer in ln U, computed at build time from the
+    /// interpolated stall angles (the per-cycle path's own curves): α_onset, α_full per
+    /// sub-node, and the candidate maxima of C_L: every point of the curve within NEAR_MAX
+    /// of its maximum at some sub-node, identified by its breakpoints so that it can be
+    /// followed in speed, with its (α, C_L) at every sub-node (index c * sub_nodes + s).
+    /// The query takes the largest interpolated C_L among the candidates of its sub-stencil,
+    /// so a switch of the maximum from one local maximum to another is followed, not smeared.
+    sub_nodes: usize,
+    sub_levels: Vec<(f64, f64)>,
+    sub_candidates: Vec<(f64, f64)>,
+    sub_stencil_candidates: Vec<Vec<u32>>,
+    n_candidates: usize,
+}
+
+/// Sub-intervals of the derived-angle grid per speed-table interval.
+const SUB: usize = 8;
+
+/// Width of the |α| bins of the per-cycle query, rad (0.25°).
+const BIN_WIDTH: f64 = 0.25 * std::f64::consts::PI / 180.0;
+/// Bins covering 0 ≤ |α| < 90°.
+const BINS: usize = 361;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Bin {
+    /// Σ attached weights of the stations attached over the whole bin.
+    attached: f64,
+    /// Σ stalled weights and Σ areas of the stations stalled over the whole bin.
+    stalled: f64,
+    area: f64,
+    start: u32,
+    end: u32,
 }
 
 impl SpeedTable {
     /// Stencil start and the 4 Lagrange weights for speed `u` (inside the table).
     #[inline]
     fn weights(&self, u: f64) -> (usize, [f64; 4]) {
-        let x = (u.ln() - self.ln_lo) / self.step;
-        let i = (x.floor() as isize).clamp(0, self.nodes as isize - 2) as usize;
-        let base = i.saturating_sub(1).min(self.nodes - 4);
-        let t = x - base as f64;
-        let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
-        let w1 = t * (t - 2.0) * (t - 3.0) / 2.0;
-        let w2 = -t * (t - 1.0) * (t - 3.0) / 2.0;
-        let w3 = t * (t - 1.0) * (t - 2.0) / 6.0;
-        (base, [w0, w1, w2, w3])
+        lagrange4((u.ln() - self.ln_lo) / self.step, self.nodes)
+    }
+
+    /// The same on the derived-angle grid.
+    #[inline]
+    fn sub_weights(&self, u: f64) -> (usize, [f64; 4]) {
+        lagrange4((u.ln() - self.ln_lo) / (self.step / SUB as f64), self.sub_nodes)
     }
 
     fn speed(&self, m: usize) -> f64 {
@@ -225,11 +294,14 @@ impl Model {
                 step: 1.0,
                 nodes: 0,
                 edges: Vec::new(),
-                summaries: Vec::new(),
-                candidates: Vec::new(),
-                n_candidates: 0,
-                stencil_candidates: Vec::new(),
                 bounds: Vec::new(),
+                bins: Vec::new(),
+                members: Vec::new(),
+                sub_nodes: 0,
+                sub_levels: Vec::new(),
+                sub_candidates: Vec::new(),
+                sub_stencil_candidates: Vec::new(),
+                n_candidates: 0,
             },
             validity_per_alpha: 0.0,
         };
@@ -329,41 +401,13 @@ impl Model {
         let step = (hi - lo) / (nodes - 1) as f64;
         let n_st = self.wing.stations.len();
         let mut edges = vec![lift::Edges::default(); n_st * nodes];
-        let mut summaries = Vec::with_capacity(nodes);
-        let mut node_edges = Vec::with_capacity(nodes);
-        let mut maxima = Vec::new();
         for m in 0..nodes {
             let u = (lo + step * m as f64).exp();
             let e = lift::edges_from(&self.stall_angles_at(u));
-            let (s, near) = self.summary_of(&e);
-            summaries.push(s);
-            maxima.extend(near);
             for (j, ej) in e.iter().enumerate() {
                 edges[j * nodes + m] = *ej;
             }
-            node_edges.push(e);
         }
-        maxima.sort();
-        maxima.dedup();
-        let area = self.wing.area;
-        let mut candidates = Vec::with_capacity(maxima.len() * nodes);
-        for at in &maxima {
-            for e in &node_edges {
-                candidates.push(lift::candidate_value(&self.wing.stations, e, area, *at));
-            }
-        }
-        // per stencil: candidates within NEAR_MAX of the maximum at one of its nodes
-        let nc = maxima.len();
-        let stencil_candidates = (0..nodes - 3)
-            .map(|base| {
-                (0..nc as u32)
-                    .filter(|&c| {
-                        (base..base + 4)
-                            .any(|m| candidates[c as usize * nodes + m].1 >= summaries[m].cl_max - lift::NEAR_MAX)
-                    })
-                    .collect()
-            })
-            .collect();
         // per stencil and station: bounds of the interpolant. 4-point Lagrange weights at
         // t in [0, 3] sum to 1 with negative parts of at most 0.07 each way, so the
         // interpolant stays within [min − r/4, max + r/4], r = max − min.
@@ -381,22 +425,109 @@ impl Model {
                 bounds.push((mn - r, mx + r));
             }
         }
-        SpeedTable {
+        let mut bins = Vec::with_capacity((nodes - 3) * BINS);
+        let mut members = Vec::new();
+        for base in 0..nodes - 3 {
+            let bd = &bounds[base * n_st..(base + 1) * n_st];
+            for b in 0..BINS {
+                let (b0, b1) = (b as f64 * BIN_WIDTH, (b + 1) as f64 * BIN_WIDTH);
+                let mut bin = Bin {
+                    start: members.len() as u32,
+                    ..Bin::default()
+                };
+                for (j, (st, &(lo, hi))) in self.wing.stations.iter().zip(bd).enumerate() {
+                    if lo >= b1 {
+                        bin.attached += st.attached;
+                    } else if hi <= b0 {
+                        bin.stalled += st.stalled;
+                        bin.area += st.area;
+                    } else {
+                        members.push(j as u16);
+                    }
+                }
+                bin.end = members.len() as u32;
+                bins.push(bin);
+            }
+        }
+        let mut table = SpeedTable {
             ln_lo: lo,
             step,
             nodes,
             edges,
-            summaries,
-            candidates,
-            n_candidates: nc,
-            stencil_candidates,
             bounds,
-        }
+            bins,
+            members,
+            sub_nodes: (nodes - 1) * SUB + 1,
+            sub_levels: Vec::new(),
+            sub_candidates: Vec::new(),
+            sub_stencil_candidates: Vec::new(),
+            n_candidates: 0,
+        };
+        self.build_sub_table(&mut table);
+        table
     }
 
-    /// Number of candidate maxima of C_L followed through the speed table.
-    pub fn table_candidates(&self) -> usize {
-        self.table.n_candidates
+    /// The derived-angle grid: at each sub-node, the interpolated stall angles give the
+    /// per-cycle path's curve, whose α_onset, α_full and candidate maxima are stored.
+    fn build_sub_table(&self, t: &mut SpeedTable) {
+        let st = &self.wing.stations;
+        let area = self.wing.area;
+        let (onset, full) = (self.params.stall.onset_fraction, self.params.stall.full_fraction);
+        let ns = t.sub_nodes;
+        let edges_at = |s: usize| -> Vec<lift::Edges> {
+            let u = (t.ln_lo + t.step / SUB as f64 * s as f64).exp();
+            let (base, w) = t.weights(u);
+            (0..st.len())
+                .map(|j| {
+                    let row = &t.edges[j * t.nodes + base..j * t.nodes + base + 4];
+                    let mix = |f: fn(&lift::Edges) -> f64| {
+                        (w[0] * f(&row[0]) + w[1] * f(&row[1]) + w[2] * f(&row[2]) + w[3] * f(&row[3])).max(0.0)
+                    };
+                    lift::Edges {
+                        alpha_st: mix(|x| x.alpha_st),
+                        left: mix(|x| x.left),
+                        right: mix(|x| x.right),
+                    }
+                })
+                .collect()
+        };
+        // 1. the exact summary of the per-cycle curve at every sub-node
+        let per_node = par_map(ns, |s| {
+            let e = edges_at(s);
+            let (summary, near) = lift::summarize(st, &e, area, onset, full);
+            ((summary.alpha_onset, summary.alpha_full), near)
+        });
+        let mut maxima: Vec<lift::MaxAt> = per_node.iter().flat_map(|(_, near)| near.iter().copied()).collect();
+        maxima.sort();
+        maxima.dedup();
+        // 2. every candidate's (α, C_L) at every sub-node
+        let values = par_map(ns, |s| {
+            let e = edges_at(s);
+            maxima
+                .iter()
+                .map(|at| lift::candidate_value(st, &e, area, *at))
+                .collect::<Vec<_>>()
+        });
+        let mut cand = vec![(0.0, 0.0); maxima.len() * ns];
+        for (s, v) in values.iter().enumerate() {
+            for (c, x) in v.iter().enumerate() {
+                cand[c * ns + s] = *x;
+            }
+        }
+        let best: Vec<f64> = values
+            .iter()
+            .map(|v| v.iter().map(|x| x.1).fold(f64::MIN, f64::max))
+            .collect();
+        t.sub_stencil_candidates = (0..ns - 3)
+            .map(|base| {
+                (0..maxima.len() as u32)
+                    .filter(|&c| (base..base + 4).any(|s| cand[c as usize * ns + s].1 >= best[s] - lift::NEAR_MAX))
+                    .collect()
+            })
+            .collect();
+        t.sub_levels = per_node.into_iter().map(|(l, _)| l).collect();
+        t.sub_candidates = cand;
+        t.n_candidates = maxima.len();
     }
 
     fn summary_of(&self, e: &[lift::Edges]) -> (StallSummary, Vec<lift::MaxAt>) {
@@ -539,10 +670,15 @@ impl Model {
         let (base, w) = t.weights(u);
         let a = angle_of_attack.abs();
         let sgn = if angle_of_attack < 0.0 { -1.0 } else { 1.0 };
-        let mut acc = lift::Accumulator::default();
         let n_st = self.wing.stations.len();
         let bounds = &t.bounds[base * n_st..(base + 1) * n_st];
-        for (j, (st, &(lo, hi))) in self.wing.stations.iter().zip(bounds).enumerate() {
+        let bin = &t.bins[base * BINS + ((a / BIN_WIDTH) as usize).min(BINS - 1)];
+        // stations attached or stalled over the whole bin, summed at build time
+        let mut acc = lift::Accumulator::from_sums(bin.attached * a * sgn + bin.stalled * sgn, bin.area, bin.attached);
+        for &j in &t.members[bin.start as usize..bin.end as usize] {
+            let j = j as usize;
+            let st = &self.wing.stations[j];
+            let (lo, hi) = bounds[j];
             if a <= lo {
                 acc.add_attached(st, a, sgn);
                 continue;
@@ -564,23 +700,21 @@ impl Model {
             };
             acc.add(st, &e, a, sgn);
         }
-        let sm = &t.summaries[base..base + 4];
-        let mix =
-            |f: fn(&StallSummary) -> f64| w[0] * f(&sm[0]) + w[1] * f(&sm[1]) + w[2] * f(&sm[2]) + w[3] * f(&sm[3]);
+        let (sb, sw) = t.sub_weights(u);
+        let lv = &t.sub_levels[sb..sb + 4];
         let mut best = (0.0, f64::MIN);
-        for &c in &t.stencil_candidates[base] {
-            let c = c as usize;
-            let v = &t.candidates[c * t.nodes + base..c * t.nodes + base + 4];
-            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
+        for &c in &t.sub_stencil_candidates[sb] {
+            let v = &t.sub_candidates[c as usize * t.sub_nodes + sb..c as usize * t.sub_nodes + sb + 4];
+            let cl = sw[0] * v[0].1 + sw[1] * v[1].1 + sw[2] * v[2].1 + sw[3] * v[3].1;
             if cl > best.1 {
-                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
+                best = (sw[0] * v[0].0 + sw[1] * v[1].0 + sw[2] * v[2].0 + sw[3] * v[3].0, cl);
             }
         }
         let summary = StallSummary {
-            alpha_onset: mix(|s| s.alpha_onset),
+            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
             alpha_clmax: best.0,
             cl_max: best.1,
-            alpha_full: mix(|s| s.alpha_full),
+            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
         };
         Ok(self.finish(flow_speed, angle_of_attack, acc.finish(self.wing.area), summary, flags))
     }
@@ -631,8 +765,13 @@ impl Model {
 }
 
 impl Model {
+    /// Number of candidate maxima of C_L followed through the speed table.
+    pub fn table_candidates(&self) -> usize {
+        self.table.n_candidates
+    }
+
     /// Sizes of the per-stencil candidate lists (diagnostics).
     pub fn stencil_candidate_counts(&self) -> Vec<usize> {
-        self.table.stencil_candidates.iter().map(Vec::len).collect()
+        self.table.sub_stencil_candidates.iter().map(Vec::len).collect()
     }
 }
