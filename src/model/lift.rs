@@ -216,8 +216,155 @@ fn vertex(x0: f64, x1: f64, c0: f64, cm: f64, c1: f64, cl: impl Fn(f64) -> f64) 
 
 /// The derived angles of the curve given by `edges`: α_onset and α_full by bisection on the
 /// (monotone) stall fraction, α_CLmax exactly, as the best vertex or breakpoint of the
-/// piecewise-quadratic C_L(α); with the identity of that maximum.
+/// piecewise-quadratic C_L(α) found by a sweep over the sorted breakpoints (O(M log M));
+/// with the identity of that maximum and of every point within [`NEAR_MAX`] of it.
 pub fn summarize(
+    stations: &[Station],
+    edges: &[Edges],
+    planform_area: f64,
+    onset: f64,
+    full: f64,
+) -> (StallSummary, Vec<MaxAt>) {
+    let (alpha_onset, alpha_full) = levels(stations, edges, planform_area, onset, full);
+    // Each half-cell h of station j stalls over [lo_h, hi_h] (its centre and edge values),
+    // its fraction rising linearly: f_h = (a − lo)/Δ. With A/2·C_L(a) =
+    // Σ att·a − Σ_h ½ f_h (att·a − P), the sum over transitioning halves is a quadratic in a
+    // and over stalled halves a linear function: the sweep keeps their coefficients.
+    struct Ev {
+        x: f64,
+        id: u32,
+        kind: u8, // 0: a transition starts, 1: it ends, 2: a zero-width step
+        j: u32,
+        delta: f64,
+        lo: f64,
+    }
+    let mut ev: Vec<Ev> = Vec::with_capacity(4 * edges.len());
+    let mut s_att = 0.0;
+    for (j, (st, e)) in stations.iter().zip(edges).enumerate() {
+        s_att += st.attached;
+        for (k, edge) in [(1u32, e.left), (2, e.right)] {
+            let (c_id, e_id) = (3 * j as u32, 3 * j as u32 + k);
+            let (lo, lo_id, hi, hi_id) = if e.alpha_st <= edge {
+                (e.alpha_st, c_id, edge, e_id)
+            } else {
+                (edge, e_id, e.alpha_st, c_id)
+            };
+            let delta = hi - lo;
+            if delta > 0.0 {
+                ev.push(Ev {
+                    x: lo,
+                    id: lo_id,
+                    kind: 0,
+                    j: j as u32,
+                    delta,
+                    lo,
+                });
+                ev.push(Ev {
+                    x: hi,
+                    id: hi_id,
+                    kind: 1,
+                    j: j as u32,
+                    delta,
+                    lo,
+                });
+            } else {
+                ev.push(Ev {
+                    x: lo,
+                    id: lo_id,
+                    kind: 2,
+                    j: j as u32,
+                    delta,
+                    lo,
+                });
+            }
+        }
+    }
+    ev.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.id.cmp(&b.id)));
+    let scale = 2.0 / planform_area;
+    // A/2·C_L(a) = −q2 a² + (s_att − q1 − l1) a − (q0 + l0)
+    let (mut q2, mut q1, mut q0, mut l1, mut l0) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let value =
+        |a: f64, q2: f64, q1: f64, q0: f64, l1: f64, l0: f64| scale * (-q2 * a * a + (s_att - q1 - l1) * a - (q0 + l0));
+    let mut best = (0.0, 0.0, MaxAt::Zero);
+    let mut seen: Vec<(f64, MaxAt)> = vec![(0.0, MaxAt::Zero)];
+    let mut prev: Option<(f64, u32)> = None;
+    let mut i = 0;
+    while i < ev.len() {
+        let x = ev[i].x;
+        if x >= TOP {
+            break;
+        }
+        // the interval (prev, x) with the current coefficients: interior vertex?
+        if let Some((x0, id0)) = prev {
+            if q2 > 0.0 {
+                let xv = (s_att - q1 - l1) / (2.0 * q2);
+                if xv > x0 && xv < x {
+                    let cv = value(xv, q2, q1, q0, l1, l0);
+                    seen.push((cv, MaxAt::Vertex(id0, ev[i].id)));
+                    if cv > best.1 {
+                        best = (xv, cv, MaxAt::Vertex(id0, ev[i].id));
+                    }
+                }
+            }
+        }
+        // the value at the breakpoint (continuous)
+        let cx = value(x, q2, q1, q0, l1, l0);
+        if x > 0.0 {
+            seen.push((cx, MaxAt::Breakpoint(ev[i].id)));
+            if cx > best.1 {
+                best = (x, cx, MaxAt::Breakpoint(ev[i].id));
+            }
+        }
+        // apply every event at x
+        let first_id = ev[i].id;
+        while i < ev.len() && ev[i].x.to_bits() == x.to_bits() {
+            let e = &ev[i];
+            let st = &stations[e.j as usize];
+            let (att, p) = (st.attached, st.stalled);
+            let w = 0.5 / if e.delta > 0.0 { e.delta } else { 1.0 };
+            match e.kind {
+                0 => {
+                    q2 += w * att;
+                    q1 -= w * (p + att * e.lo);
+                    q0 += w * p * e.lo;
+                }
+                1 => {
+                    q2 -= w * att;
+                    q1 += w * (p + att * e.lo);
+                    q0 -= w * p * e.lo;
+                    l1 += 0.5 * att;
+                    l0 -= 0.5 * p;
+                }
+                _ => {
+                    l1 += 0.5 * att;
+                    l0 -= 0.5 * p;
+                }
+            }
+            i += 1;
+        }
+        prev = Some((x, first_id));
+    }
+    let mut near: Vec<MaxAt> = seen
+        .into_iter()
+        .filter(|(c, _)| *c >= best.1 - NEAR_MAX)
+        .map(|(_, at)| at)
+        .collect();
+    near.retain(|a| *a != best.2);
+    near.insert(0, best.2);
+    (
+        StallSummary {
+            alpha_onset,
+            alpha_clmax: best.0,
+            cl_max: best.1,
+            alpha_full,
+        },
+        near,
+    )
+}
+
+/// The same as [`summarize`] by brute force: every breakpoint and quadratic vertex evaluated
+/// with a full sum over the stations (O(M²)). The reference for the sweep in tests.
+pub fn summarize_brute_force(
     stations: &[Station],
     edges: &[Edges],
     planform_area: f64,
@@ -283,3 +430,37 @@ pub fn summarize(
 
 /// Candidates of the maximum kept per speed node: points of the curve within this of C_L,max.
 pub const NEAR_MAX: f64 = 1e-4;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Model, ModelParams};
+
+    #[test]
+    fn sweep_summary_equals_brute_force() {
+        for (eta, k, u) in [(0.06, 36, 2.6), (0.1, 36, 0.7), (0.12, 8, 6.0), (0.0, 1, 2.6)] {
+            let mut p = ModelParams::default().with_bumps(eta, k);
+            p.numerics.stations = 240;
+            let m = Model::without_speed_table(&p, crate::model::Downwash::Full).unwrap();
+            let e = edges_from(&m.stall_angles(u).unwrap());
+            let (a, near) = summarize(m.stations(), &e, m.planform_area(), 0.01, 0.99);
+            let (b, _) = summarize_brute_force(m.stations(), &e, m.planform_area(), 0.01, 0.99);
+            assert!(
+                (a.cl_max - b.cl_max).abs() < 1e-12,
+                "eta {eta}: {} vs {}",
+                a.cl_max,
+                b.cl_max
+            );
+            assert!(
+                (a.alpha_clmax - b.alpha_clmax).abs() < 1e-9,
+                "eta {eta}: {} vs {}",
+                a.alpha_clmax,
+                b.alpha_clmax
+            );
+            assert_eq!(a.alpha_onset, b.alpha_onset);
+            // the identity of the maximum gives back its place and value
+            let (x, c) = candidate_value(m.stations(), &e, m.planform_area(), near[0]);
+            assert!((x - a.alpha_clmax).abs() < 1e-9 && (c - a.cl_max).abs() < 1e-12);
+        }
+    }
+}
