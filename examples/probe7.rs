@@ -1,2 +1,5 @@
 use flipper_lift::model::*;
-fn main() { let m = Model::new(&ModelParams::default()).unwrap(); println!("{}", m.table_nodes()); }
+fn main() {
+    let m = Model::new(&ModelParams::default()).unwrap();
+    println!("{}", m.table_nodes());
+}

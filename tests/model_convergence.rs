@@ -10,7 +10,10 @@
 use flipper_lift::model::{Downwash, Model, ModelParams};
 
 fn curve(p: &ModelParams, u: f64, alphas: &[f64]) -> flipper_lift::model::Curve {
-    Model::without_speed_table(p, Downwash::Full).unwrap().curve(u, alphas).unwrap()
+    Model::without_speed_table(p, Downwash::Full)
+        .unwrap()
+        .curve(u, alphas)
+        .unwrap()
 }
 
 #[test]
@@ -29,7 +32,12 @@ fn lift_and_stall_fraction_converge_in_stations() {
                 worst.0 = worst.0.max((x.lift_coefficient - y.lift_coefficient).abs());
                 worst.1 = worst.1.max((x.stall_fraction - y.stall_fraction).abs());
             }
-            eprintln!("eta {eta} k {k} U {u}: M = {m_default} vs {}: |dC_L| {:.2e}, |d sf| {:.2e}", 4 * m_default, worst.0, worst.1);
+            eprintln!(
+                "eta {eta} k {k} U {u}: M = {m_default} vs {}: |dC_L| {:.2e}, |d sf| {:.2e}",
+                4 * m_default,
+                worst.0,
+                worst.1
+            );
             assert!(worst.0 < 2e-3 && worst.1 < 2e-3, "eta {eta} k {k} U {u}: {worst:?}");
             // and a finer run converges: 4M against 8M is at least 4x closer
             let mut finer = p.clone();
@@ -41,7 +49,11 @@ fn lift_and_stall_fraction_converge_in_stations() {
                 .zip(&c.points)
                 .map(|(x, y)| (x.lift_coefficient - y.lift_coefficient).abs())
                 .fold(0.0, f64::max);
-            assert!(w2 < worst.0 / 4.0 && w2 < 2e-4, "eta {eta} k {k} U {u}: 4M vs 8M {w2} after {}", worst.0);
+            assert!(
+                w2 < worst.0 / 4.0 && w2 < 2e-4,
+                "eta {eta} k {k} U {u}: 4M vs 8M {w2} after {}",
+                worst.0
+            );
         }
     }
 }
@@ -62,5 +74,8 @@ fn a_plain_stalled_or_not_sum_would_not_converge() {
         .zip(&b.points)
         .map(|(x, y)| (x.lift_coefficient - y.lift_coefficient).abs())
         .fold(0.0, f64::max);
-    assert!(worst > 1e-3, "a coarse run agrees to {worst}: the convergence test would prove nothing");
+    assert!(
+        worst > 1e-3,
+        "a coarse run agrees to {worst}: the convergence test would prove nothing"
+    );
 }

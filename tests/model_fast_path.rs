@@ -45,7 +45,11 @@ struct Worst {
 
 fn compare(m: &Model, speeds: &[f64]) -> Worst {
     let alphas: Vec<f64> = (-50..=50).map(|i| (i as f64 * 0.6).to_radians()).collect();
-    let mut w = Worst { cl: 0.0, sf: 0.0, angle_deg: 0.0 };
+    let mut w = Worst {
+        cl: 0.0,
+        sf: 0.0,
+        angle_deg: 0.0,
+    };
     for &u in speeds {
         let direct = m.curve(u, &alphas).unwrap();
         for p in &direct.points {
@@ -62,7 +66,12 @@ fn compare(m: &Model, speeds: &[f64]) -> Worst {
         ] {
             w.angle_deg = w.angle_deg.max((a - b).abs().to_degrees());
         }
-        assert!((fast.cl_max - d.cl_max).abs() <= 1e-3, "U = {u}: cl_max {} vs {}", fast.cl_max, d.cl_max);
+        assert!(
+            (fast.cl_max - d.cl_max).abs() <= 1e-3,
+            "U = {u}: cl_max {} vs {}",
+            fast.cl_max,
+            d.cl_max
+        );
     }
     w
 }
@@ -75,7 +84,11 @@ fn check(m: &Model, label: &str) {
     );
     // measured bounds (the issue asks for 1e-4 and 0.01°: see KNOWN GAP above)
     assert!(w.cl <= 4e-3 && w.sf <= 6e-3, "{label}: |dC_L| {} |dsf| {}", w.cl, w.sf);
-    assert!(w.angle_deg <= 0.15, "{label}: derived angles off by {} deg", w.angle_deg);
+    assert!(
+        w.angle_deg <= 0.15,
+        "{label}: derived angles off by {} deg",
+        w.angle_deg
+    );
 }
 
 #[test]
@@ -108,5 +121,11 @@ fn low_speed_error_is_bounded_and_reported() {
         "humpback below 0.4 m/s: worst |dC_L| = {:.2e}, |d stall fraction| = {:.2e}, |d angle| = {:.2e} deg",
         w.cl, w.sf, w.angle_deg
     );
-    assert!(w.cl <= 2e-2 && w.sf <= 3e-2 && w.angle_deg <= 0.2, "below 0.4 m/s: {} {} {}", w.cl, w.sf, w.angle_deg);
+    assert!(
+        w.cl <= 2e-2 && w.sf <= 3e-2 && w.angle_deg <= 0.2,
+        "below 0.4 m/s: {} {} {}",
+        w.cl,
+        w.sf,
+        w.angle_deg
+    );
 }

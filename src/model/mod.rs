@@ -500,31 +500,53 @@ impl Model {
         let mut maxima: Vec<lift::MaxAt> = per_node.iter().flat_map(|(_, near)| near.iter().copied()).collect();
         maxima.sort();
         maxima.dedup();
-        // 2. every candidate's (α, C_L) at every sub-node
+        // 2. each candidate's (α, C_L) on a window of sub-nodes around those where it is near
+        //    the maximum (3 sub-nodes either side, so that every sub-stencil in which it is
+        //    compared is covered); elsewhere it is never compared
+        let mut window = vec![(usize::MAX, 0usize); maxima.len()];
+        for (s, (_, near)) in per_node.iter().enumerate() {
+            for at in near {
+                if let Ok(c) = maxima.binary_search(at) {
+                    window[c].0 = window[c].0.min(s.saturating_sub(3));
+                    window[c].1 = window[c].1.max((s + 3).min(ns - 1));
+                }
+            }
+        }
         let values = par_map(ns, |s| {
             let e = edges_at(s);
             maxima
                 .iter()
-                .map(|at| lift::candidate_value(st, &e, area, *at))
+                .zip(&window)
+                .map(|(at, w)| {
+                    if s >= w.0 && s <= w.1 {
+                        lift::candidate_value(st, &e, area, *at)
+                    } else {
+                        (0.0, f64::MIN)
+                    }
+                })
                 .collect::<Vec<_>>()
         });
-        let mut cand = vec![(0.0, 0.0); maxima.len() * ns];
+        let mut cand = vec![(0.0, f64::MIN); maxima.len() * ns];
         for (s, v) in values.iter().enumerate() {
             for (c, x) in v.iter().enumerate() {
                 cand[c * ns + s] = *x;
             }
         }
-        let best: Vec<f64> = values
-            .iter()
-            .map(|v| v.iter().map(|x| x.1).fold(f64::MIN, f64::max))
-            .collect();
-        t.sub_stencil_candidates = (0..ns - 3)
-            .map(|base| {
-                (0..maxima.len() as u32)
-                    .filter(|&c| (base..base + 4).any(|s| cand[c as usize * ns + s].1 >= best[s] - lift::NEAR_MAX))
-                    .collect()
-            })
-            .collect();
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); ns - 3];
+        for (s, (_, near)) in per_node.iter().enumerate() {
+            for at in near {
+                if let Ok(c) = maxima.binary_search(at) {
+                    for list in lists.iter_mut().take(s + 1).skip(s.saturating_sub(3)) {
+                        list.push(c as u32);
+                    }
+                }
+            }
+        }
+        for l in &mut lists {
+            l.sort_unstable();
+            l.dedup();
+        }
+        t.sub_stencil_candidates = lists;
         t.sub_levels = per_node.into_iter().map(|(l, _)| l).collect();
         t.sub_candidates = cand;
         t.n_candidates = maxima.len();

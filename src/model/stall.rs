@@ -68,7 +68,7 @@ pub fn stall_angle(pr: &StallProblem, guess_alpha_e: f64) -> StallAngle {
             evaluations: evals,
         };
     }
-    let mut step = (0.01 * a0).max(1e-5);
+    let mut step = (0.04 * a0).max(1e-5);
     let (lo, flo, hi, fhi);
     if f0 > 0.0 {
         // attached at the guess: walk up
