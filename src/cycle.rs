@@ -250,6 +250,8 @@ pub fn to_message(p: &Prediction, stamp: i64, frame_id: &str, status: u8, status
 }
 
 #[cfg(test)]
+// exact equality on purpose: the same computation must give bit-identical numbers
+#[allow(clippy::float_cmp)]
 mod tests {
     use super::*;
     use crate::model::ModelParams;

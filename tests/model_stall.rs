@@ -312,7 +312,8 @@ fn bad_queries_are_errors_and_edges_are_flagged() {
 
 #[test]
 fn invalid_geometry_names_the_parameter() {
-    let cases: Vec<(Box<dyn Fn(&mut ModelParams)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut ModelParams)>;
+    let cases: Vec<(Edit, &str)> = vec![
         (Box::new(|p| p.wing.semi_span = -1.0), "wing.semi_span"),
         (Box::new(|p| p.wing.root_chord = f64::NAN), "wing.root_chord"),
         (Box::new(|p| p.wing.thickness_ratio = 0.5), "wing.thickness_ratio"),

@@ -432,6 +432,8 @@ pub fn summarize_brute_force(
 pub const NEAR_MAX: f64 = 1e-4;
 
 #[cfg(test)]
+// exact equality on purpose: the same computation must give bit-identical numbers
+#[allow(clippy::float_cmp)]
 mod tests {
     use super::*;
     use crate::model::{Model, ModelParams};

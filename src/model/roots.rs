@@ -72,7 +72,7 @@ pub fn brent<F: FnMut(f64) -> f64>(
         if e.abs() >= tol1 && fa.abs() > fb.abs() {
             let s = fb / fa;
             let (mut p, mut q);
-            if a == c {
+            if a.to_bits() == c.to_bits() {
                 p = 2.0 * xm * s;
                 q = 1.0 - s;
             } else {

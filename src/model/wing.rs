@@ -89,7 +89,7 @@ pub fn build(p: &ModelParams, downwash: Downwash) -> Result<Stations, GeometryEr
     let g_smooth = 1.0 / (1.0 + numbers.sigma * (1.0 + numbers.t));
     let smooth_section = Section::with_thickness_ratio(tc0)?;
     let m = p.effective_stations();
-    let folded = m % 2 == 0 && (eta == 0.0 || modes.iter().all(|md| md.wavenumber % 2 == 0));
+    let folded = m.is_multiple_of(2) && (eta == 0.0 || modes.iter().all(|md| md.wavenumber.is_multiple_of(2)));
     let kept = if folded { m / 2 } else { m };
     let mult = if folded { 2.0 } else { 1.0 };
     let cpost = p.stall.post_stall_lift_coefficient;
