@@ -17,7 +17,7 @@ pub struct CurveArgs {
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
     /// Flow speed, m/s.
-    #[arg(long, default_value_t = 2.6, value_name = "M_PER_S")]
+    #[arg(long, default_value_t = 2.6, value_name = "M_PER_S", allow_negative_numbers = true)]
     pub speed: f64,
     /// Angles of attack in degrees: a comma-separated LIST or START:STOP:STEP
     /// (inclusive; negative angles work: --alpha-deg=-10:10:1).
