@@ -13,4 +13,4 @@ cargo build --all-targets
 inner='ip link set lo up && ip link set lo multicast on && { ip route add 224.0.0.0/4 dev lo 2>/dev/null || true; } && exec "$@"'
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1
 if [ "$(id -u)" = 0 ]; then ns=(unshare -n); else ns=(unshare -rn); fi
-exec "${ns[@]}" -- bash -c "$inner" isolated cargo test --offline --all-targets "$@"
+exec "${ns[@]}" -- bash -c "$inner" isolated cargo test --offline "$@"

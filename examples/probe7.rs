@@ -1,5 +1,0 @@
-use flipper_lift::model::*;
-fn main() {
-    let m = Model::new(&ModelParams::default()).unwrap();
-    println!("{}", m.table_nodes());
-}
