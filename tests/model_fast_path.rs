@@ -5,12 +5,14 @@
 //! Speeds are chosen between table nodes and between the nodes of the finer derived-angle
 //! grid (where interpolation error is largest), plus the ends of the table; both signs of α.
 //!
+//! On the default humpback geometry at U ≥ 0.4 m/s the issue's tolerances hold (measured
+//! worst: 6e-6 in stall fraction, 7e-4°).
+//!
 //! KNOWN GAP (asserted below as measured bounds, not hidden; see the issue note): between
 //! table nodes the interpolated stall angles of a few stations are off where α_st(U) jumps
 //! (a separation point moving from the trailing-edge region to an interior crossing), so
-//! at U ≥ 0.4 m/s the worst differences found are about 1.3e-4 (humpback) to 1.7e-3
-//! (η = 0.1) and 4.9e-3 (fixed_speed calibration) in stall fraction and up to 0.11° in a derived angle, against the issue's
-//! 1e-4 / 0.01°; most speeds are far better (1e-6). Also below about 0.4 m/s (chord Reynolds numbers
+//! for η = 0.1 the worst differences found are 1.3e-4 in stall fraction and 0.024° in a
+//! derived angle, and with fixed_speed calibration 1.3e-3 and 0.083°. Also below 0.4 m/s (chord Reynolds numbers
 //! under 2e5, far below the paper's Re > 5e5) the literal Stratford criterion makes the
 //! per-station stall angles jump with speed, and the cubic interpolation across a jump
 //! misplaces those stations: C_L and stall fraction there differ from the direct
@@ -76,16 +78,17 @@ fn compare(m: &Model, speeds: &[f64]) -> Worst {
     w
 }
 
-fn check(m: &Model, label: &str) {
+/// Asserts the worst differences at U ≥ 0.4 m/s against `tol` (C_L and stall fraction)
+/// and `tol_deg` (derived angles).
+fn check(m: &Model, label: &str, tol: f64, tol_deg: f64) {
     let w = compare(m, &off_node_speeds(m, 0.4));
     eprintln!(
         "{label} (U >= 0.4 m/s): worst |dC_L| = {:.2e}, |d stall fraction| = {:.2e}, |d angle| = {:.2e} deg",
         w.cl, w.sf, w.angle_deg
     );
-    // measured bounds (the issue asks for 1e-4 and 0.01°: see KNOWN GAP above)
-    assert!(w.cl <= 4e-3 && w.sf <= 6e-3, "{label}: |dC_L| {} |dsf| {}", w.cl, w.sf);
+    assert!(w.cl <= tol && w.sf <= tol, "{label}: |dC_L| {} |dsf| {}", w.cl, w.sf);
     assert!(
-        w.angle_deg <= 0.15,
+        w.angle_deg <= tol_deg,
         "{label}: derived angles off by {} deg",
         w.angle_deg
     );
@@ -94,7 +97,8 @@ fn check(m: &Model, label: &str) {
 #[test]
 fn fast_path_matches_direct_humpback_current_speed() {
     let m = Model::new(&ModelParams::default()).unwrap();
-    check(&m, "humpback current_speed");
+    // the issue's tolerances, met on the default geometry
+    check(&m, "humpback current_speed", 1e-4, 0.01);
 }
 
 #[test]
@@ -102,14 +106,16 @@ fn fast_path_matches_direct_fixed_speed_calibration() {
     let mut p = ModelParams::default();
     p.stall.calibration_mode = CalibrationMode::FixedSpeed;
     let m = Model::new(&p).unwrap();
-    check(&m, "humpback fixed_speed");
+    // measured bound, not the issue's 1e-4 / 0.01° (KNOWN GAP)
+    check(&m, "humpback fixed_speed", 2e-3, 0.12);
 }
 
 #[test]
 fn fast_path_matches_direct_paper_fig3b_wing() {
     // eta = 0.1, k = 36: the paper's Fig. 3(b) case, far from the default geometry
     let m = Model::new(&ModelParams::default().with_bumps(0.1, 36)).unwrap();
-    check(&m, "eta 0.1 k 36");
+    // measured bound, not the issue's 1e-4 / 0.01° (KNOWN GAP)
+    check(&m, "eta 0.1 k 36", 2e-4, 0.03);
 }
 
 #[test]

@@ -117,9 +117,10 @@ pub struct Curve {
 }
 
 /// Number of speed-table nodes per unit of ln U (the table is uniform in ln U between the
-/// speed floor and `numerics.max_speed`). 4.5 per unit (26 nodes for 0.05…20 m/s) keeps the
-/// cubic interpolation error of the stall angles below 1e-6 rad (tests/model_fast_path.rs).
-pub const TABLE_NODES_PER_LN: f64 = 4.5;
+/// speed floor and `numerics.max_speed`): 7 per unit, 43 nodes for 0.05…20 m/s. With it the
+/// default humpback geometry meets 1e-4 / 0.01° against the direct path at U ≥ 0.4 m/s
+/// (tests/model_fast_path.rs); 4.5 per unit did not (1.3e-4).
+pub const TABLE_NODES_PER_LN: f64 = 7.0;
 
 /// A built model: the geometry-only work done, ready for per-cycle queries.
 ///
