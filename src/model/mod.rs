@@ -117,9 +117,10 @@ pub struct Curve {
 }
 
 /// Number of speed-table nodes per unit of ln U (the table is uniform in ln U between the
-/// speed floor and `numerics.max_speed`). 4.5 per unit (26 nodes for 0.05…20 m/s) keeps the
-/// cubic interpolation error of the stall angles below 1e-6 rad (tests/model_fast_path.rs).
-pub const TABLE_NODES_PER_LN: f64 = 4.5;
+/// speed floor and `numerics.max_speed`): 7 per unit, 43 nodes for 0.05…20 m/s. With it the
+/// default humpback geometry meets 1e-4 / 0.01° against the direct path at U ≥ 0.4 m/s
+/// (tests/model_fast_path.rs); 4.5 per unit did not (1.3e-4).
+pub const TABLE_NODES_PER_LN: f64 = 7.0;
 
 /// A built model: the geometry-only work done, ready for per-cycle queries.
 ///
@@ -143,6 +144,56 @@ pub struct Model {
     validity_per_alpha: f64,
 }
 
+/// `f(0..n)` on all cores (plain scoped threads, interleaved; no I/O).
+fn par_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+        .clamp(1, 8);
+    if threads == 1 || n < 2 {
+        return (0..n).map(f).collect();
+    }
+    let mut out: Vec<Option<T>> = (0..n).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let f = &f;
+        let handles: Vec<_> = (0..threads)
+            .map(|t| scope.spawn(move || (t..n).step_by(threads).map(|i| (i, f(i))).collect::<Vec<_>>()))
+            .collect();
+        for h in handles {
+            if let Ok(v) = h.join() {
+                for (i, x) in v {
+                    out[i] = Some(x);
+                }
+            }
+        }
+    });
+    // a panicking worker would leave holes: fill them serially (never expected)
+    out.into_iter()
+        .enumerate()
+        .map(|(i, x)| x.unwrap_or_else(|| f(i)))
+        .collect()
+}
+
+/// Stencil start and 4-point Lagrange weights at fractional node position `x` on a uniform
+/// grid of `nodes` nodes (the stencil is shifted inwards at the ends).
+#[inline]
+fn lagrange4(x: f64, nodes: usize) -> (usize, [f64; 4]) {
+    let i = (x.floor() as isize).clamp(0, nodes as isize - 2) as usize;
+    let base = i.saturating_sub(1).min(nodes - 4);
+    let t = x - base as f64;
+    let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
+    let w1 = t * (t - 2.0) * (t - 3.0) / 2.0;
+    let w2 = -t * (t - 1.0) * (t - 3.0) / 2.0;
+    let w3 = t * (t - 1.0) * (t - 2.0) / 6.0;
+    (base, [w0, w1, w2, w3])
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SpeedTableChoice {
+    Build,
+    Skip,
+}
+
 #[derive(Debug, Clone)]
 struct SpeedTable {
     ln_lo: f64,
@@ -150,22 +201,59 @@ struct SpeedTable {
     nodes: usize,
     /// Edges per station per node: index j * nodes + m.
     edges: Vec<lift::Edges>,
-    summaries: Vec<StallSummary>,
+    /// Per stencil start and station (index base * n_st + j): bounds (lo, hi) of the
+    /// interpolated α_st and edges over that stencil. |α| ≤ lo: the station is attached,
+    /// |α| ≥ hi: stalled, without interpolating.
+    bounds: Vec<(f64, f64)>,
+    /// Per stencil start and |α| bin (index base * BINS + b): the sums of the stations that
+    /// are attached or stalled over the whole bin, and the range of `members` holding the
+    /// others, which the query sums one by one.
+    bins: Vec<Bin>,
+    members: Vec<u16>,
+    /// The derived angles on a grid SUB times finer in ln U, computed at build time from the
+    /// interpolated stall angles (the per-cycle path's own curves): α_onset, α_full per
+    /// sub-node, and the candidate maxima of C_L: every point of the curve within NEAR_MAX
+    /// of its maximum at some sub-node, identified by its breakpoints so that it can be
+    /// followed in speed, with its (α, C_L) at every sub-node (index c * sub_nodes + s).
+    /// The query takes the largest interpolated C_L among the candidates of its sub-stencil,
+    /// so a switch of the maximum from one local maximum to another is followed, not smeared.
+    sub_nodes: usize,
+    sub_levels: Vec<(f64, f64)>,
+    sub_candidates: Vec<(f64, f64)>,
+    sub_stencil_candidates: Vec<Vec<u32>>,
+    n_candidates: usize,
+}
+
+/// Sub-intervals of the derived-angle grid per speed-table interval.
+const SUB: usize = 8;
+
+/// Width of the |α| bins of the per-cycle query, rad (0.25°).
+const BIN_WIDTH: f64 = 0.25 * std::f64::consts::PI / 180.0;
+/// Bins covering 0 ≤ |α| < 90°.
+const BINS: usize = 361;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Bin {
+    /// Σ attached weights of the stations attached over the whole bin.
+    attached: f64,
+    /// Σ stalled weights and Σ areas of the stations stalled over the whole bin.
+    stalled: f64,
+    area: f64,
+    start: u32,
+    end: u32,
 }
 
 impl SpeedTable {
     /// Stencil start and the 4 Lagrange weights for speed `u` (inside the table).
     #[inline]
     fn weights(&self, u: f64) -> (usize, [f64; 4]) {
-        let x = (u.ln() - self.ln_lo) / self.step;
-        let i = (x.floor() as isize).clamp(0, self.nodes as isize - 2) as usize;
-        let base = i.saturating_sub(1).min(self.nodes - 4);
-        let t = x - base as f64;
-        let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
-        let w1 = t * (t - 2.0) * (t - 3.0) / 2.0;
-        let w2 = -t * (t - 1.0) * (t - 3.0) / 2.0;
-        let w3 = t * (t - 1.0) * (t - 2.0) / 6.0;
-        (base, [w0, w1, w2, w3])
+        lagrange4((u.ln() - self.ln_lo) / self.step, self.nodes)
+    }
+
+    /// The same on the derived-angle grid.
+    #[inline]
+    fn sub_weights(&self, u: f64) -> (usize, [f64; 4]) {
+        lagrange4((u.ln() - self.ln_lo) / (self.step / SUB as f64), self.sub_nodes)
     }
 
     fn speed(&self, m: usize) -> f64 {
@@ -181,6 +269,18 @@ impl Model {
 
     /// As [`Model::new`] with a choice of downwash.
     pub fn with_downwash(params: &ModelParams, downwash: Downwash) -> Result<Self, GeometryError> {
+        Self::build(params, downwash, SpeedTableChoice::Build)
+    }
+
+    /// A model for curves and direct evaluations only: no speed table is built (start-up in
+    /// milliseconds instead of about a second), and [`Model::evaluate`] falls back to the
+    /// direct computation (tens of milliseconds a call). For the `curve` and `figures`
+    /// commands and tests; never for a control loop.
+    pub fn without_speed_table(params: &ModelParams, downwash: Downwash) -> Result<Self, GeometryError> {
+        Self::build(params, downwash, SpeedTableChoice::Skip)
+    }
+
+    fn build(params: &ModelParams, downwash: Downwash, table: SpeedTableChoice) -> Result<Self, GeometryError> {
         params.validate()?;
         let wing = wing::build(params, downwash)?;
         let alpha_e_cal = params.stall.calibration_angle * wing.g_smooth;
@@ -195,7 +295,14 @@ impl Model {
                 step: 1.0,
                 nodes: 0,
                 edges: Vec::new(),
-                summaries: Vec::new(),
+                bounds: Vec::new(),
+                bins: Vec::new(),
+                members: Vec::new(),
+                sub_nodes: 0,
+                sub_levels: Vec::new(),
+                sub_candidates: Vec::new(),
+                sub_stencil_candidates: Vec::new(),
+                n_candidates: 0,
             },
             validity_per_alpha: 0.0,
         };
@@ -211,7 +318,9 @@ impl Model {
             .map(|m| m.coefficient.abs() * m.wavenumber as f64)
             .sum();
         model.validity_per_alpha = std::f64::consts::PI * eta * ksum;
-        model.table = model.build_table();
+        if table == SpeedTableChoice::Build {
+            model.table = model.build_table();
+        }
         Ok(model)
     }
 
@@ -263,19 +372,17 @@ impl Model {
         )
     }
 
-    /// Per-station stall angles at speed `u` (a fresh separation search at every station),
-    /// starting each search from `guess` (α_st per station) or from α_cal.
-    fn stall_angles_at(&self, u: f64, guess: Option<&[f64]>) -> Vec<f64> {
+    /// Per-station stall angles at speed `u` (a fresh separation search at every station).
+    /// Every search starts its bracket at α_e,cal, in the table as in the direct path, so
+    /// that where x_s/c is not monotone in α_e both find the same root.
+    fn stall_angles_at(&self, u: f64) -> Vec<f64> {
         let nu = self.params.fluid.kinematic_viscosity;
         self.map_stations(|j, st| {
             let x_crit = match &self.fixed_x_crit {
                 Some(x) => x[j],
                 None => self.x_crit(st, u),
             };
-            let g0 = match guess {
-                Some(gs) if gs[j] > 0.0 && gs[j] < stall::NEVER => gs[j] * st.g,
-                _ => self.alpha_e_cal,
-            };
+            let g0 = self.alpha_e_cal;
             let pr = stall::StallProblem {
                 section: &st.section,
                 chord: st.chord,
@@ -295,28 +402,158 @@ impl Model {
         let step = (hi - lo) / (nodes - 1) as f64;
         let n_st = self.wing.stations.len();
         let mut edges = vec![lift::Edges::default(); n_st * nodes];
-        let mut summaries = Vec::with_capacity(nodes);
-        let mut prev: Option<Vec<f64>> = None;
         for m in 0..nodes {
             let u = (lo + step * m as f64).exp();
-            let a = self.stall_angles_at(u, prev.as_deref());
-            let e = lift::edges_from(&a);
-            summaries.push(self.summary_of(&e));
-            for (j, ej) in e.into_iter().enumerate() {
-                edges[j * nodes + m] = ej;
+            let e = lift::edges_from(&self.stall_angles_at(u));
+            for (j, ej) in e.iter().enumerate() {
+                edges[j * nodes + m] = *ej;
             }
-            prev = Some(a);
         }
-        SpeedTable {
+        // per stencil and station: bounds of the interpolant. 4-point Lagrange weights at
+        // t in [0, 3] sum to 1 with negative parts of at most 0.07 each way, so the
+        // interpolant stays within [min − r/4, max + r/4], r = max − min.
+        let mut bounds = Vec::with_capacity((nodes - 3) * n_st);
+        for base in 0..nodes - 3 {
+            for j in 0..n_st {
+                let (mut mn, mut mx) = (f64::MAX, f64::MIN);
+                for e in &edges[j * nodes + base..j * nodes + base + 4] {
+                    for v in [e.alpha_st, e.left, e.right] {
+                        mn = mn.min(v);
+                        mx = mx.max(v);
+                    }
+                }
+                let r = 0.25 * (mx - mn) + 1e-12;
+                bounds.push((mn - r, mx + r));
+            }
+        }
+        let mut bins = Vec::with_capacity((nodes - 3) * BINS);
+        let mut members = Vec::new();
+        for base in 0..nodes - 3 {
+            let bd = &bounds[base * n_st..(base + 1) * n_st];
+            for b in 0..BINS {
+                let (b0, b1) = (b as f64 * BIN_WIDTH, (b + 1) as f64 * BIN_WIDTH);
+                let mut bin = Bin {
+                    start: members.len() as u32,
+                    ..Bin::default()
+                };
+                for (j, (st, &(lo, hi))) in self.wing.stations.iter().zip(bd).enumerate() {
+                    if lo >= b1 {
+                        bin.attached += st.attached;
+                    } else if hi <= b0 {
+                        bin.stalled += st.stalled;
+                        bin.area += st.area;
+                    } else {
+                        members.push(j as u16);
+                    }
+                }
+                bin.end = members.len() as u32;
+                bins.push(bin);
+            }
+        }
+        let mut table = SpeedTable {
             ln_lo: lo,
             step,
             nodes,
             edges,
-            summaries,
-        }
+            bounds,
+            bins,
+            members,
+            sub_nodes: (nodes - 1) * SUB + 1,
+            sub_levels: Vec::new(),
+            sub_candidates: Vec::new(),
+            sub_stencil_candidates: Vec::new(),
+            n_candidates: 0,
+        };
+        self.build_sub_table(&mut table);
+        table
     }
 
-    fn summary_of(&self, e: &[lift::Edges]) -> StallSummary {
+    /// The derived-angle grid: at each sub-node, the interpolated stall angles give the
+    /// per-cycle path's curve, whose α_onset, α_full and candidate maxima are stored.
+    fn build_sub_table(&self, t: &mut SpeedTable) {
+        let st = &self.wing.stations;
+        let area = self.wing.area;
+        let (onset, full) = (self.params.stall.onset_fraction, self.params.stall.full_fraction);
+        let ns = t.sub_nodes;
+        let edges_at = |s: usize| -> Vec<lift::Edges> {
+            let u = (t.ln_lo + t.step / SUB as f64 * s as f64).exp();
+            let (base, w) = t.weights(u);
+            (0..st.len())
+                .map(|j| {
+                    let row = &t.edges[j * t.nodes + base..j * t.nodes + base + 4];
+                    let mix = |f: fn(&lift::Edges) -> f64| {
+                        (w[0] * f(&row[0]) + w[1] * f(&row[1]) + w[2] * f(&row[2]) + w[3] * f(&row[3])).max(0.0)
+                    };
+                    lift::Edges {
+                        alpha_st: mix(|x| x.alpha_st),
+                        left: mix(|x| x.left),
+                        right: mix(|x| x.right),
+                    }
+                })
+                .collect()
+        };
+        // 1. the exact summary of the per-cycle curve at every sub-node
+        let per_node = par_map(ns, |s| {
+            let e = edges_at(s);
+            let (summary, near) = lift::summarize(st, &e, area, onset, full);
+            ((summary.alpha_onset, summary.alpha_full), near)
+        });
+        let mut maxima: Vec<lift::MaxAt> = per_node.iter().flat_map(|(_, near)| near.iter().copied()).collect();
+        maxima.sort();
+        maxima.dedup();
+        // 2. each candidate's (α, C_L) on a window of sub-nodes around those where it is near
+        //    the maximum (3 sub-nodes either side, so that every sub-stencil in which it is
+        //    compared is covered); elsewhere it is never compared
+        let mut window = vec![(usize::MAX, 0usize); maxima.len()];
+        for (s, (_, near)) in per_node.iter().enumerate() {
+            for at in near {
+                if let Ok(c) = maxima.binary_search(at) {
+                    window[c].0 = window[c].0.min(s.saturating_sub(3));
+                    window[c].1 = window[c].1.max((s + 3).min(ns - 1));
+                }
+            }
+        }
+        let values = par_map(ns, |s| {
+            let e = edges_at(s);
+            maxima
+                .iter()
+                .zip(&window)
+                .map(|(at, w)| {
+                    if s >= w.0 && s <= w.1 {
+                        lift::candidate_value(st, &e, area, *at)
+                    } else {
+                        (0.0, f64::MIN)
+                    }
+                })
+                .collect::<Vec<_>>()
+        });
+        let mut cand = vec![(0.0, f64::MIN); maxima.len() * ns];
+        for (s, v) in values.iter().enumerate() {
+            for (c, x) in v.iter().enumerate() {
+                cand[c * ns + s] = *x;
+            }
+        }
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); ns - 3];
+        for (s, (_, near)) in per_node.iter().enumerate() {
+            for at in near {
+                if let Ok(c) = maxima.binary_search(at) {
+                    for list in lists.iter_mut().take(s + 1).skip(s.saturating_sub(3)) {
+                        list.push(c as u32);
+                    }
+                }
+            }
+        }
+        for l in &mut lists {
+            l.sort_unstable();
+            l.dedup();
+        }
+        t.sub_stencil_candidates = lists;
+        t.sub_levels = per_node.into_iter().map(|(l, _)| l).collect();
+        t.sub_candidates = cand;
+        t.n_candidates = maxima.len();
+    }
+
+    fn summary_of(&self, e: &[lift::Edges]) -> (StallSummary, Vec<lift::MaxAt>) {
         lift::summarize(
             &self.wing.stations,
             e,
@@ -385,7 +622,7 @@ impl Model {
     pub fn stall_angles(&self, flow_speed: f64) -> Result<Vec<f64>, QueryError> {
         check_query(flow_speed, 0.0)?;
         let (u, _) = self.stall_speed(flow_speed);
-        Ok(self.stall_angles_at(u, None))
+        Ok(self.stall_angles_at(u))
     }
 
     /// The stall angle of the smooth wing's root section scaled to thickness ratio `tc`
@@ -425,14 +662,7 @@ impl Model {
         (u.clamp(floor, top), flags)
     }
 
-    fn finish(
-        &self,
-        u: f64,
-        alpha: f64,
-        s: lift::Sums,
-        summary: StallSummary,
-        mut flags: Flags,
-    ) -> Prediction {
+    fn finish(&self, u: f64, alpha: f64, s: lift::Sums, summary: StallSummary, mut flags: Flags) -> Prediction {
         let a = alpha.abs();
         flags.outside_angle_range = a > 30f64.to_radians();
         let q = 0.5 * self.params.fluid.density * u * u;
@@ -453,67 +683,73 @@ impl Model {
 
     /// The per-cycle query: lift, C_L, stall fraction, margins and slope at (U, α), from the
     /// speed table (no separation search). About a microsecond (see `cargo bench`).
-    pub fn evaluate(
-        &self,
-        flow_speed: f64,
-        angle_of_attack: f64,
-    ) -> Result<Prediction, QueryError> {
+    pub fn evaluate(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
+        if self.table.nodes == 0 {
+            return self.evaluate_direct(flow_speed, angle_of_attack);
+        }
         let (u, flags) = self.stall_speed(flow_speed);
         let t = &self.table;
         let (base, w) = t.weights(u);
         let a = angle_of_attack.abs();
         let sgn = if angle_of_attack < 0.0 { -1.0 } else { 1.0 };
-        let mut acc = lift::Accumulator::default();
-        for (j, st) in self.wing.stations.iter().enumerate() {
+        let n_st = self.wing.stations.len();
+        let bounds = &t.bounds[base * n_st..(base + 1) * n_st];
+        let bin = &t.bins[base * BINS + ((a / BIN_WIDTH) as usize).min(BINS - 1)];
+        // stations attached or stalled over the whole bin, summed at build time
+        let mut acc = lift::Accumulator::from_sums(bin.attached * a * sgn + bin.stalled * sgn, bin.area, bin.attached);
+        for &j in &t.members[bin.start as usize..bin.end as usize] {
+            let j = j as usize;
+            let st = &self.wing.stations[j];
+            let (lo, hi) = bounds[j];
+            if a <= lo {
+                acc.add_attached(st, a, sgn);
+                continue;
+            }
+            if a >= hi {
+                acc.add_stalled(st, sgn);
+                continue;
+            }
             let row = &t.edges[j * t.nodes + base..j * t.nodes + base + 4];
+            // stall angles are >= 0: a cubic overshoot below 0 would stall a section at α = 0
             let e = lift::Edges {
-                alpha_st: w[0] * row[0].alpha_st
+                alpha_st: (w[0] * row[0].alpha_st
                     + w[1] * row[1].alpha_st
                     + w[2] * row[2].alpha_st
-                    + w[3] * row[3].alpha_st,
-                left: w[0] * row[0].left
-                    + w[1] * row[1].left
-                    + w[2] * row[2].left
-                    + w[3] * row[3].left,
-                right: w[0] * row[0].right
-                    + w[1] * row[1].right
-                    + w[2] * row[2].right
-                    + w[3] * row[3].right,
+                    + w[3] * row[3].alpha_st)
+                    .max(0.0),
+                left: (w[0] * row[0].left + w[1] * row[1].left + w[2] * row[2].left + w[3] * row[3].left).max(0.0),
+                right: (w[0] * row[0].right + w[1] * row[1].right + w[2] * row[2].right + w[3] * row[3].right).max(0.0),
             };
             acc.add(st, &e, a, sgn);
         }
-        let sm = &t.summaries[base..base + 4];
-        let mix = |f: fn(&StallSummary) -> f64| {
-            w[0] * f(&sm[0]) + w[1] * f(&sm[1]) + w[2] * f(&sm[2]) + w[3] * f(&sm[3])
-        };
+        let (sb, sw) = t.sub_weights(u);
+        let lv = &t.sub_levels[sb..sb + 4];
+        let mut best = (0.0, f64::MIN);
+        for &c in &t.sub_stencil_candidates[sb] {
+            let v = &t.sub_candidates[c as usize * t.sub_nodes + sb..c as usize * t.sub_nodes + sb + 4];
+            let cl = sw[0] * v[0].1 + sw[1] * v[1].1 + sw[2] * v[2].1 + sw[3] * v[3].1;
+            if cl > best.1 {
+                best = (sw[0] * v[0].0 + sw[1] * v[1].0 + sw[2] * v[2].0 + sw[3] * v[3].0, cl);
+            }
+        }
         let summary = StallSummary {
-            alpha_onset: mix(|s| s.alpha_onset),
-            alpha_clmax: mix(|s| s.alpha_clmax),
-            cl_max: mix(|s| s.cl_max),
-            alpha_full: mix(|s| s.alpha_full),
+            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
+            alpha_clmax: best.0,
+            cl_max: best.1,
+            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
         };
-        Ok(self.finish(
-            flow_speed,
-            angle_of_attack,
-            acc.finish(self.wing.area),
-            summary,
-            flags,
-        ))
+        Ok(self.finish(flow_speed, angle_of_attack, acc.finish(self.wing.area), summary, flags))
     }
 
     /// The same query by the direct computation: a fresh separation search at every station
     /// at this speed, exact derived angles. Tens of milliseconds; for checks and curves.
-    pub fn evaluate_direct(
-        &self,
-        flow_speed: f64,
-        angle_of_attack: f64,
-    ) -> Result<Prediction, QueryError> {
+    pub fn evaluate_direct(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
         let (u, flags) = self.stall_speed(flow_speed);
-        let e = lift::edges_from(&self.stall_angles_at(u, None));
+        let e = lift::edges_from(&self.stall_angles_at(u));
         let s = lift::sums(&self.wing.stations, &e, self.wing.area, angle_of_attack);
-        let summary = self.summary_of(&e);
+        let (summary, _) = self.summary_of(&e);
         Ok(self.finish(flow_speed, angle_of_attack, s, summary, flags))
     }
 
@@ -525,8 +761,8 @@ impl Model {
             check_query(flow_speed, a)?;
         }
         let (u, flags) = self.stall_speed(flow_speed);
-        let e = lift::edges_from(&self.stall_angles_at(u, None));
-        let summary = self.summary_of(&e);
+        let e = lift::edges_from(&self.stall_angles_at(u));
+        let (summary, _) = self.summary_of(&e);
         let q = 0.5 * self.params.fluid.density * flow_speed * flow_speed;
         let points = alphas
             .iter()
@@ -548,5 +784,17 @@ impl Model {
             summary,
             flags,
         })
+    }
+}
+
+impl Model {
+    /// Number of candidate maxima of C_L followed through the speed table.
+    pub fn table_candidates(&self) -> usize {
+        self.table.n_candidates
+    }
+
+    /// Sizes of the per-stencil candidate lists (diagnostics).
+    pub fn stencil_candidate_counts(&self) -> Vec<usize> {
+        self.table.sub_stencil_candidates.iter().map(Vec::len).collect()
     }
 }
