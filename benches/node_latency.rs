@@ -13,10 +13,7 @@
 use flipper_lift::msgs::{Float64, LiftPrediction};
 use futures::StreamExt;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
-    Subscription,
-};
+use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -49,20 +46,14 @@ fn make_node(domain: u16, name: &str) -> Node {
     let ctx = Context::from_domain_participant(dp).expect("context");
     ctx.new_node(
         NodeName::new("/", name).expect("name"),
-        NodeOptions::new()
-            .enable_rosout(false)
-            .start_parameter_services(false),
+        NodeOptions::new().enable_rosout(false).start_parameter_services(false),
     )
     .expect("node")
 }
 
 fn topic(node: &Node, name: &str, pkg: &str, ty: &str, q: &QosProfile) -> rustdds::Topic {
-    node.create_topic(
-        &Name::parse(name).expect("name"),
-        MessageTypeName::new(pkg, ty),
-        q,
-    )
-    .expect("topic")
+    node.create_topic(&Name::parse(name).expect("name"), MessageTypeName::new(pkg, ty), q)
+        .expect("topic")
 }
 
 /// The baseline: angle_of_attack (Float64) in, a LiftPrediction carrying it out, nothing else.
@@ -87,8 +78,7 @@ fn relay(domain: u16) {
     rt.block_on(async {
         let s = sub.async_stream();
         futures::pin_mut!(s);
-        let mut term =
-            tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).expect("sig");
+        let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).expect("sig");
         loop {
             tokio::select! {
                 Some(Ok((m, _))) = s.next() => {
@@ -108,10 +98,7 @@ fn relay(domain: u16) {
 struct Proc(Child);
 impl Drop for Proc {
     fn drop(&mut self) {
-        let _ = Command::new("kill")
-            .arg("-TERM")
-            .arg(self.0.id().to_string())
-            .status();
+        let _ = Command::new("kill").arg("-TERM").arg(self.0.id().to_string()).status();
         let t0 = Instant::now();
         while t0.elapsed() < Duration::from_secs(3) {
             if let Ok(Some(_)) = self.0.try_wait() {
@@ -155,8 +142,7 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
     );
     let speed: Publisher<Float64> = node.create_publisher(&ts, Some(qos(10))).expect("pub");
     let aoa: Publisher<Float64> = node.create_publisher(&ta, Some(qos(10))).expect("pub");
-    let sub: Subscription<LiftPrediction> =
-        node.create_subscription(&tp, Some(qos(2000))).expect("sub");
+    let sub: Subscription<LiftPrediction> = node.create_subscription(&tp, Some(qos(2000))).expect("sub");
     // match: publish until a prediction comes back
     let t0 = Instant::now();
     let mut matched = false;
@@ -282,8 +268,7 @@ fn main() {
         );
         std::process::exit(2);
     }
-    let quick = args.iter().any(|a| a == "--quick")
-        || std::env::var("NODE_LATENCY_QUICK").is_ok_and(|v| v == "1");
+    let quick = args.iter().any(|a| a == "--quick") || std::env::var("NODE_LATENCY_QUICK").is_ok_and(|v| v == "1");
     let (n_lat, load_secs) = if quick { (500, 5) } else { (3000, 60) };
     let lat_rate = 200.0;
     let bin = env!("CARGO_BIN_EXE_flipper_lift");

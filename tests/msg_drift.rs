@@ -87,13 +87,7 @@ impl ser::Serializer for TypeOf {
     fn serialize_newtype_struct<T: ?Sized + Serialize>(self, _: &'static str, v: &T) -> R {
         v.serialize(TypeOf)
     }
-    fn serialize_newtype_variant<T: ?Sized + Serialize>(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: &T,
-    ) -> R {
+    fn serialize_newtype_variant<T: ?Sized + Serialize>(self, _: &'static str, _: u32, _: &'static str, _: &T) -> R {
         Err(E("enum".into()))
     }
     fn serialize_seq(self, _: Option<usize>) -> Result<SeqS, E> {
@@ -102,11 +96,7 @@ impl ser::Serializer for TypeOf {
     fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, E> {
         Err(E("tuple".into()))
     }
-    fn serialize_tuple_struct(
-        self,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleStruct, E> {
+    fn serialize_tuple_struct(self, _: &'static str, _: usize) -> Result<Self::SerializeTupleStruct, E> {
         Err(E("tuple struct".into()))
     }
     fn serialize_tuple_variant(
@@ -207,10 +197,7 @@ fn lift_prediction_matches_its_msg() {
     let rust_consts = [
         ("STATUS_OK", LiftPrediction::STATUS_OK),
         ("STATUS_STALE_INPUT", LiftPrediction::STATUS_STALE_INPUT),
-        (
-            "STATUS_SPEED_BELOW_FLOOR",
-            LiftPrediction::STATUS_SPEED_BELOW_FLOOR,
-        ),
+        ("STATUS_SPEED_BELOW_FLOOR", LiftPrediction::STATUS_SPEED_BELOW_FLOOR),
         (
             "STATUS_OUTSIDE_VALIDATED_RANGE",
             LiftPrediction::STATUS_OUTSIDE_VALIDATED_RANGE,
@@ -218,11 +205,7 @@ fn lift_prediction_matches_its_msg() {
         ("STATUS_INVALID_INPUT", LiftPrediction::STATUS_INVALID_INPUT),
     ];
     let msg_consts: Vec<(String, String, String)> = consts;
-    assert_eq!(
-        msg_consts.len(),
-        rust_consts.len(),
-        "constants in .msg: {msg_consts:?}"
-    );
+    assert_eq!(msg_consts.len(), rust_consts.len(), "constants in .msg: {msg_consts:?}");
     for ((n, t, v), (rn, rv)) in msg_consts.iter().zip(rust_consts) {
         assert_eq!((n.as_str(), t.as_str()), (rn, "uint8"));
         assert_eq!(v.parse::<u8>().expect("u8 constant"), rv, "{n}");

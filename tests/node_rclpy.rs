@@ -126,10 +126,7 @@ fn rclpy_predictions_and_curve_match_the_library() {
             assert_matches_library(&msg, m);
         }
     }
-    let c = lines
-        .iter()
-        .find(|l| l["kind"] == "curve")
-        .expect("curve line");
+    let c = lines.iter().find(|l| l["kind"] == "curve").expect("curve line");
     assert_curve_matches(&to_curve(&c["msg"]), m, 2.6);
 }
 
@@ -166,18 +163,11 @@ fn rclpy_parameters_get_set_describe_and_refusal() {
     assert_eq!(vals[0][0], 3); // double
     assert!(same(f(&vals[0][1]), p.wing.semi_span));
     assert_eq!(vals[1][0], 2); // integer
-    assert_eq!(
-        vals[1][2].as_i64().unwrap(),
-        p.bumps.modes[0].wavenumber as i64
-    );
+    assert_eq!(vals[1][2].as_i64().unwrap(), p.bumps.modes[0].wavenumber as i64);
     assert_eq!(vals[2][3], p.stall.calibration_mode.as_str());
     assert_eq!(vals[3][0], 1);
     let ds = get("describe")["descriptors"].as_array().unwrap();
-    assert!(
-        ds[0]["description"].as_str().unwrap().contains("[m]"),
-        "{}",
-        ds[0]
-    );
+    assert!(ds[0]["description"].as_str().unwrap().contains("[m]"), "{}", ds[0]);
     assert_eq!(ds[0]["fr"].as_array().unwrap().len(), 1);
     assert_eq!(ds[1]["ir"].as_array().unwrap().len(), 1);
     assert_eq!(ds[2]["read_only"], true);
@@ -205,24 +195,14 @@ fn rclpy_parameters_get_set_describe_and_refusal() {
 #[test]
 fn rclpy_clock_drives_sim_time() {
     let d = domain();
-    let _n = NodeProc::start(
-        d,
-        &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"],
-    );
+    let _n = NodeProc::start(d, &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"]);
     let lines = run_peer(d, &["simtime"], Duration::from_secs(60));
     let s = &lines[0];
-    let (lo, hi) = (
-        s["first_clock"].as_i64().unwrap(),
-        s["last_clock"].as_i64().unwrap(),
-    );
+    let (lo, hi) = (s["first_clock"].as_i64().unwrap(), s["last_clock"].as_i64().unwrap());
     let stamps = s["stamps"].as_array().unwrap();
     assert!(!stamps.is_empty(), "{s}");
     // before the first /clock arrives the node's time is 0; after that stamps are sim time
-    let sim: Vec<i64> = stamps
-        .iter()
-        .map(|v| v.as_i64().unwrap())
-        .filter(|t| *t != 0)
-        .collect();
+    let sim: Vec<i64> = stamps.iter().map(|v| v.as_i64().unwrap()).filter(|t| *t != 0).collect();
     assert!(!sim.is_empty(), "{s}");
     for t in sim {
         assert!(
@@ -255,12 +235,7 @@ fn lift_prediction_round_trips_through_rclpy() {
     BufReader::new(stdout).read_line(&mut first).unwrap();
     assert!(first.contains("echo_ready"), "{first}");
     let mut peer = Peer::new(d, "rt_peer");
-    let pubr = peer.publisher::<LiftPrediction>(
-        "/rt_in",
-        "flipper_lift_msgs",
-        "LiftPrediction",
-        reliable(10),
-    );
+    let pubr = peer.publisher::<LiftPrediction>("/rt_in", "flipper_lift_msgs", "LiftPrediction", reliable(10));
     let sub = peer.prediction_sub("/rt_out");
     let sent = LiftPrediction {
         header: Header {

@@ -28,10 +28,7 @@ fn predictions_match_the_library_and_a_late_joiner_gets_lift_curve() {
     let p = first_prediction(&speed, &aoa, &preds, 2.6, 0.1, 30 * S);
     assert_eq!(p.status, LiftPrediction::STATUS_OK, "{}", p.status_text);
     assert_eq!(p.header.frame_id, "fin");
-    assert!(
-        p.header.stamp.sec > 1_600_000_000,
-        "stamp is ROS (system) time"
-    );
+    assert!(p.header.stamp.sec > 1_600_000_000, "stamp is ROS (system) time");
     assert_matches_library(&p, m);
     // on_input: one prediction per new sample, inputs held
     for (u, a) in [(1.5, 0.05), (3.0, -0.2), (2.0, 0.3), (0.7, 0.45)] {
@@ -73,10 +70,7 @@ fn remapping_name_and_namespace() {
     let p = first_prediction(&speed, &aoa, &preds, 2.0, 0.1, 30 * S);
     assert_eq!(p.status, LiftPrediction::STATUS_OK);
     let curves = peer.curve_sub("/robot/lift_curve");
-    assert!(
-        recv(&curves, 10 * S).is_some(),
-        "lift_curve in the namespace"
-    );
+    assert!(recv(&curves, 10 * S).is_some(), "lift_curve in the namespace");
 }
 
 #[test]
@@ -92,12 +86,7 @@ fn stale_and_invalid_inputs_are_reported_and_the_node_keeps_running() {
     std::thread::sleep(Duration::from_millis(600));
     aoa.publish(Float64 { data: 0.12 }).unwrap();
     let p = recv(&preds, 5 * S).expect("prediction");
-    assert_eq!(
-        p.status,
-        LiftPrediction::STATUS_STALE_INPUT,
-        "{}",
-        p.status_text
-    );
+    assert_eq!(p.status, LiftPrediction::STATUS_STALE_INPUT, "{}", p.status_text);
     assert!(p.status_text.contains("flow_speed"), "{}", p.status_text);
     assert_matches_library(&p, default_model());
     // invalid samples: status INVALID_INPUT, all numbers zero, never NaN
@@ -113,12 +102,7 @@ fn stale_and_invalid_inputs_are_reported_and_the_node_keeps_running() {
         let target = if is_speed { &speed } else { &aoa };
         target.publish(Float64 { data: v }).unwrap();
         let p = recv(&preds, 5 * S).expect("invalid-input prediction");
-        assert_eq!(
-            p.status,
-            LiftPrediction::STATUS_INVALID_INPUT,
-            "{v}: {}",
-            p.status_text
-        );
+        assert_eq!(p.status, LiftPrediction::STATUS_INVALID_INPUT, "{v}: {}", p.status_text);
         for x in [
             p.flow_speed,
             p.angle_of_attack,
@@ -141,11 +125,7 @@ fn stale_and_invalid_inputs_are_reported_and_the_node_keeps_running() {
         let p = recv(&preds, 5 * S).expect("prediction after a valid sample");
         assert_ne!(p.status, LiftPrediction::STATUS_INVALID_INPUT);
     }
-    assert!(
-        n.is_running(),
-        "the node must survive bad inputs:\n{}",
-        n.log_text()
-    );
+    assert!(n.is_running(), "the node must survive bad inputs:\n{}", n.log_text());
 }
 
 #[test]
@@ -206,11 +186,7 @@ fn sim_time_from_clock_and_timer_mode() {
                 .filter(|p| p.header.stamp.to_nanos() != 0),
         );
     }
-    assert!(
-        got.len() >= 5,
-        "timer predictions driven by /clock: got {}",
-        got.len()
-    );
+    assert!(got.len() >= 5, "timer predictions driven by /clock: got {}", got.len());
     for p in &got {
         let s = p.header.stamp.to_nanos();
         assert!(s >= t0 && s <= t, "stamp {s} not in sim time [{t0}, {t}]");
@@ -251,12 +227,7 @@ fn diagnostics_at_1_hz() {
     let d = domain();
     let _n = NodeProc::start(d, &[]);
     let mut peer = Peer::new(d, "peer");
-    let diag = peer.subscription::<Arr>(
-        "/diagnostics",
-        "diagnostic_msgs",
-        "DiagnosticArray",
-        reliable(10),
-    );
+    let diag = peer.subscription::<Arr>("/diagnostics", "diagnostic_msgs", "DiagnosticArray", reliable(10));
     let first = recv(&diag, 15 * S).expect("diagnostics");
     assert_eq!(
         first.status[0].level, 3,
@@ -327,7 +298,11 @@ fn params_file_and_plain_ros_args_form() {
     let d = domain();
     let dir = node_common::common::temp_dir("node-params");
     let f = dir.join("p.yaml");
-    std::fs::write(&f, "/**:\n  ros__parameters:\n    output:\n      frame_id: from_file\n    curve:\n      reference_speed: 1.5\n").unwrap();
+    std::fs::write(
+        &f,
+        "/**:\n  ros__parameters:\n    output:\n      frame_id: from_file\n    curve:\n      reference_speed: 1.5\n",
+    )
+    .unwrap();
     // `flipper_lift --ros-args ...` (as ros2 run passes it)
     let _n = NodeProc::start_cmd(d, &["--ros-args", "--params-file", f.to_str().unwrap()]);
     let mut peer = Peer::new(d, "peer");

@@ -51,9 +51,7 @@ impl RosArgs {
             }
             let mut value = |flag: &str| -> anyhow::Result<String> {
                 i += 1;
-                args.get(i)
-                    .cloned()
-                    .with_context(|| format!("{flag} needs a value"))
+                args.get(i).cloned().with_context(|| format!("{flag} needs a value"))
             };
             match a {
                 "--params-file" => {
@@ -92,11 +90,7 @@ impl RosArgs {
                 .with_context(|| format!("-r {r}: expected FROM:=TO"))?;
             rules.push((from.trim().to_string(), to.trim().to_string()));
         }
-        let base_name = |out: &RosArgs| {
-            out.node_name
-                .clone()
-                .unwrap_or_else(|| DEFAULT_NODE_NAME.to_string())
-        };
+        let base_name = |out: &RosArgs| out.node_name.clone().unwrap_or_else(|| DEFAULT_NODE_NAME.to_string());
         for (from, to) in &rules {
             let (target, key) = split_target(from);
             if target.is_some_and(|t| t != DEFAULT_NODE_NAME) {
@@ -128,9 +122,7 @@ impl RosArgs {
 
     /// The node name.
     pub fn name(&self) -> String {
-        self.node_name
-            .clone()
-            .unwrap_or_else(|| DEFAULT_NODE_NAME.to_string())
+        self.node_name.clone().unwrap_or_else(|| DEFAULT_NODE_NAME.to_string())
     }
 
     /// The namespace, absolute, without a trailing slash except for the root `/`.
@@ -260,14 +252,8 @@ mod tests {
         );
         assert_eq!(a.fqn(), "/robot/fin/lift2");
         assert_eq!(a.resolve_topic("flow_speed").unwrap(), "/dvl/speed");
-        assert_eq!(
-            a.resolve_topic("angle_of_attack").unwrap(),
-            "/robot/fin/aoa"
-        );
-        assert_eq!(
-            a.resolve_topic("lift_curve").unwrap(),
-            "/robot/fin/lift_curve"
-        );
+        assert_eq!(a.resolve_topic("angle_of_attack").unwrap(), "/robot/fin/aoa");
+        assert_eq!(a.resolve_topic("lift_curve").unwrap(), "/robot/fin/lift_curve");
         assert_eq!(a.resolve_topic("~/x").unwrap(), "/robot/fin/lift2/x");
         assert_eq!(a.params, vec![("cycle.mode".into(), "timer".into())]);
         assert_eq!(a.params_files, vec!["f.yaml".to_string()]);

@@ -75,13 +75,7 @@ impl Stats {
 }
 
 /// The status of the node after a window of `window` seconds.
-pub fn status(
-    name: &str,
-    stats: &Stats,
-    ages: InputAges,
-    timeout: f64,
-    window: f64,
-) -> DiagnosticStatus {
+pub fn status(name: &str, stats: &Stats, ages: InputAges, timeout: f64, window: f64) -> DiagnosticStatus {
     let fmt_age = |a: Option<f64>| a.map(|x| format!("{x:.3}")).unwrap_or("never".into());
     let mut values = vec![
         kv(
@@ -106,10 +100,7 @@ pub fn status(
                 "n/a".into()
             },
         ),
-        kv(
-            "cycle time max (us)",
-            format!("{:.1}", 1e6 * stats.cycle_time_max),
-        ),
+        kv("cycle time max (us)", format!("{:.1}", 1e6 * stats.cycle_time_max)),
         kv("model generation", stats.model_generation.to_string()),
         kv(
             "model",
@@ -122,19 +113,13 @@ pub fn status(
     ];
     if let Some(p) = &stats.last {
         values.push(kv("validity number", format!("{:.4}", p.validity_number)));
-        values.push(kv(
-            "last status",
-            format!("{} ({})", p.status, p.status_text),
-        ));
+        values.push(kv("last status", format!("{} ({})", p.status, p.status_text)));
     }
     let stale = [ages.flow_speed, ages.angle_of_attack]
         .iter()
         .any(|a| a.is_some_and(|x| x > timeout));
     let (level, message) = if let Some(e) = &stats.model_error {
-        (
-            DiagnosticStatus::ERROR,
-            format!("model rebuild failed: {e}"),
-        )
+        (DiagnosticStatus::ERROR, format!("model rebuild failed: {e}"))
     } else if ages.flow_speed.is_none() || ages.angle_of_attack.is_none() {
         match &stats.last {
             Some(p) if p.status == LiftPrediction::STATUS_INVALID_INPUT => {
@@ -156,11 +141,7 @@ pub fn status(
             DiagnosticStatus::WARN,
             format!("stale input: older than inputs.timeout = {timeout} s"),
         )
-    } else if let Some(p) = stats
-        .last
-        .as_ref()
-        .filter(|p| p.status != LiftPrediction::STATUS_OK)
-    {
+    } else if let Some(p) = stats.last.as_ref().filter(|p| p.status != LiftPrediction::STATUS_OK) {
         (DiagnosticStatus::WARN, p.status_text.clone())
     } else if let Some(p) = stats.last.as_ref().filter(|p| p.validity_number >= 1.0) {
         (
@@ -209,10 +190,7 @@ mod tests {
     fn levels() {
         let mut s = Stats::default();
         let none = InputAges::default();
-        assert_eq!(
-            status("n", &s, none, 0.5, 1.0).level,
-            DiagnosticStatus::STALE
-        );
+        assert_eq!(status("n", &s, none, 0.5, 1.0).level, DiagnosticStatus::STALE);
         let fresh = InputAges {
             flow_speed: Some(0.01),
             angle_of_attack: Some(0.02),
@@ -233,9 +211,6 @@ mod tests {
             status_text: "invalid input: x".into(),
             ..Default::default()
         });
-        assert_eq!(
-            status("n", &s, fresh, 0.5, 1.0).level,
-            DiagnosticStatus::ERROR
-        );
+        assert_eq!(status("n", &s, fresh, 0.5, 1.0).level, DiagnosticStatus::ERROR);
     }
 }

@@ -25,8 +25,8 @@ use ros2_client::log::LogLevel;
 use ros2_client::rcl_interfaces as rcl;
 use ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
 use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, Server, ServiceMapping,
-    ServiceTypeName, Subscription,
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, Server, ServiceMapping, ServiceTypeName,
+    Subscription,
 };
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -44,8 +44,7 @@ pub fn run(args: NodeArgs) -> anyhow::Result<()> {
     let ros = RosArgs::parse(&args.ros_args)?;
     let mut files = Vec::new();
     for p in &ros.params_files {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("cannot read params file {p}"))?;
+        let text = std::fs::read_to_string(p).with_context(|| format!("cannot read params file {p}"))?;
         files.push((p.clone(), text));
     }
     let (config, _) = params::initial_config(&files, &ros.params, &ros.fqn())?;
@@ -75,11 +74,7 @@ impl DdsEnv {
     /// From `ROS_DOMAIN_ID` (default 0), `ROS_AUTOMATIC_DISCOVERY_RANGE` (LOCALHOST or OFF
     /// restrict RustDDS to 127.0.0.1) and `ROS_LOCALHOST_ONLY=1` (used when the range is
     /// unset, as in Jazzy).
-    pub fn from_vars(
-        domain: Option<&str>,
-        range: Option<&str>,
-        localhost_only: Option<&str>,
-    ) -> anyhow::Result<Self> {
+    pub fn from_vars(domain: Option<&str>, range: Option<&str>, localhost_only: Option<&str>) -> anyhow::Result<Self> {
         let domain_id = match domain.map(str::trim).filter(|s| !s.is_empty()) {
             None => 0,
             Some(s) => s
@@ -142,12 +137,7 @@ impl Log {
 }
 
 /// The lift curve message of `model` on `spec`'s grid.
-pub fn curve_message(
-    model: &Model,
-    spec: &CurveSpec,
-    frame_id: &str,
-    stamp: i64,
-) -> Result<LiftCurve, String> {
+pub fn curve_message(model: &Model, spec: &CurveSpec, frame_id: &str, stamp: i64) -> Result<LiftCurve, String> {
     let c = model
         .curve(spec.reference_speed, &spec.alphas())
         .map_err(|e| e.to_string())?;
@@ -275,10 +265,7 @@ impl State {
         self.cfg = new;
     }
 
-    fn try_set(
-        &mut self,
-        params: &[(String, ros2_client::parameters::raw::ParameterValue)],
-    ) -> Result<(), String> {
+    fn try_set(&mut self, params: &[(String, ros2_client::parameters::raw::ParameterValue)]) -> Result<(), String> {
         let new = services::check_set(&self.cfg, params)?;
         self.apply(new);
         Ok(())
@@ -296,27 +283,20 @@ impl State {
 async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let env = DdsEnv::from_env()?;
     // The first model is built before the node appears (about a second on the defaults).
-    let model = Arc::new(
-        Model::new(&config.model)
-            .map_err(|e| anyhow!("cannot build the model from the parameters: {e}"))?,
-    );
+    let model =
+        Arc::new(Model::new(&config.model).map_err(|e| anyhow!("cannot build the model from the parameters: {e}"))?);
 
     let mut builder = rustdds::DomainParticipantBuilder::new(env.domain_id);
     if env.localhost_only {
         builder = builder.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
     }
     let dp = dds(builder.build(), "cannot create the DDS participant")?;
-    let context = dds(
-        Context::from_domain_participant(dp),
-        "cannot create the ROS context",
-    )?;
+    let context = dds(Context::from_domain_participant(dp), "cannot create the ROS context")?;
     let node_name = dds(NodeName::new(&ros.ns(), &ros.name()), "node name")?;
     let mut node = dds(
         context.new_node(
             node_name,
-            NodeOptions::new()
-                .enable_rosout(true)
-                .start_parameter_services(false),
+            NodeOptions::new().enable_rosout(true).start_parameter_services(false),
         ),
         "cannot create the node",
     )?;
@@ -340,20 +320,8 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let (t_speed, n_speed) = topic(&node, "flow_speed", "std_msgs", "Float64", &in_q)?;
     let (t_aoa, n_aoa) = topic(&node, "angle_of_attack", "std_msgs", "Float64", &in_q)?;
     let out_q = qos::prediction(config.output_depth);
-    let (t_pred, n_pred) = topic(
-        &node,
-        "lift_prediction",
-        "flipper_lift_msgs",
-        "LiftPrediction",
-        &out_q,
-    )?;
-    let (t_curve, n_curve) = topic(
-        &node,
-        "lift_curve",
-        "flipper_lift_msgs",
-        "LiftCurve",
-        &qos::curve(),
-    )?;
+    let (t_pred, n_pred) = topic(&node, "lift_prediction", "flipper_lift_msgs", "LiftPrediction", &out_q)?;
+    let (t_curve, n_curve) = topic(&node, "lift_curve", "flipper_lift_msgs", "LiftCurve", &qos::curve())?;
     let (t_diag, _) = topic(
         &node,
         "/diagnostics",
@@ -363,28 +331,14 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     )?;
     let (t_clock, _) = topic(&node, "/clock", "rosgraph_msgs", "Clock", &qos::clock())?;
 
-    let speed_sub: Subscription<Float64> = dds(
-        node.create_subscription(&t_speed, Some(in_q.clone())),
-        "subscription",
-    )?;
-    let aoa_sub: Subscription<Float64> = dds(
-        node.create_subscription(&t_aoa, Some(in_q.clone())),
-        "subscription",
-    )?;
-    let clock_sub: Subscription<ClockMsg> = dds(
-        node.create_subscription(&t_clock, Some(qos::clock())),
-        "subscription",
-    )?;
-    let pred_pub: Publisher<LiftPrediction> =
-        dds(node.create_publisher(&t_pred, Some(out_q)), "publisher")?;
-    let curve_pub: Publisher<LiftCurve> = dds(
-        node.create_publisher(&t_curve, Some(qos::curve())),
-        "publisher",
-    )?;
-    let diag_pub: Publisher<DiagnosticArray> = dds(
-        node.create_publisher(&t_diag, Some(qos::diagnostics())),
-        "publisher",
-    )?;
+    let speed_sub: Subscription<Float64> = dds(node.create_subscription(&t_speed, Some(in_q.clone())), "subscription")?;
+    let aoa_sub: Subscription<Float64> = dds(node.create_subscription(&t_aoa, Some(in_q.clone())), "subscription")?;
+    let clock_sub: Subscription<ClockMsg> =
+        dds(node.create_subscription(&t_clock, Some(qos::clock())), "subscription")?;
+    let pred_pub: Publisher<LiftPrediction> = dds(node.create_publisher(&t_pred, Some(out_q)), "publisher")?;
+    let curve_pub: Publisher<LiftCurve> = dds(node.create_publisher(&t_curve, Some(qos::curve())), "publisher")?;
+    let diag_pub: Publisher<DiagnosticArray> =
+        dds(node.create_publisher(&t_diag, Some(qos::diagnostics())), "publisher")?;
     let servers = param_servers(&mut node, &fqn)?;
     let spinner = dds(node.spinner(), "cannot create the spinner")?;
     let spin_task = tokio::spawn(spinner.spin());
@@ -405,12 +359,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     };
 
     // The first curve (tens of ms) before the loop: late joiners get it (transient local).
-    match curve_message(
-        &st.model,
-        &st.cfg.curve,
-        &st.cfg.cycle.frame_id,
-        st.clock.now(),
-    ) {
+    match curve_message(&st.model, &st.cfg.curve, &st.cfg.cycle.frame_id, st.clock.now()) {
         Ok(c) => {
             if let Err(e) = curve_pub.publish(c) {
                 log.log(
@@ -428,11 +377,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
         &format!(
             "{fqn} ready on domain {}{}: {n_speed} + {n_aoa} -> {n_pred}, {n_curve}",
             env.domain_id,
-            if env.localhost_only {
-                " (localhost only)"
-            } else {
-                ""
-            }
+            if env.localhost_only { " (localhost only)" } else { "" }
         ),
     );
 
@@ -482,10 +427,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
                     log.log(
                         LogLevel::Warn,
                         st.clock.now(),
-                        &format!(
-                            "lift_prediction publish failed ({} times): {e:?}",
-                            st.publish_failures
-                        ),
+                        &format!("lift_prediction publish failed ({} times): {e:?}", st.publish_failures),
                     );
                 }
             }
@@ -675,11 +617,7 @@ mod tests {
                 localhost_only: true
             }
         );
-        assert!(
-            DdsEnv::from_vars(None, None, Some("1"))
-                .unwrap()
-                .localhost_only
-        );
+        assert!(DdsEnv::from_vars(None, None, Some("1")).unwrap().localhost_only);
         assert!(
             !DdsEnv::from_vars(None, Some("SUBNET"), Some("1"))
                 .unwrap()

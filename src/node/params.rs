@@ -5,8 +5,8 @@
 use crate::cycle::{CycleConfig, CycleMode};
 use crate::model::ModelParams;
 use crate::params::{
-    apply_model_params, check_value, cycle_config, find_spec, get_cycle_param, get_model_param,
-    parse_value_text, ParamError, ParamKind, ParamSpec, ParamValue, CYCLE_PARAMS, MODEL_PARAMS,
+    apply_model_params, check_value, cycle_config, find_spec, get_cycle_param, get_model_param, parse_value_text,
+    ParamError, ParamKind, ParamSpec, ParamValue, CYCLE_PARAMS, MODEL_PARAMS,
 };
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -19,7 +19,8 @@ pub const NODE_PARAMS: &[ParamSpec] = &[
         unit: "",
         range: None,
         choices: &["reliable", "best_effort"],
-        description: "QoS reliability of the input subscriptions (best_effort for sensor-data publishers); read-only after start",
+        description:
+            "QoS reliability of the input subscriptions (best_effort for sensor-data publishers); read-only after start",
     },
     ParamSpec {
         name: "inputs.depth",
@@ -103,9 +104,7 @@ impl CurveSpec {
     /// millionth of a step).
     pub fn alphas(&self) -> Vec<f64> {
         let n = ((self.alpha_max - self.alpha_min) / self.alpha_step + 1e-6).floor() as usize;
-        (0..=n)
-            .map(|i| self.alpha_min + i as f64 * self.alpha_step)
-            .collect()
+        (0..=n).map(|i| self.alpha_min + i as f64 * self.alpha_step).collect()
     }
 }
 
@@ -145,10 +144,7 @@ impl Default for NodeConfig {
 
 /// Every parameter of the node, in the order they are listed.
 pub fn all_specs() -> impl Iterator<Item = &'static ParamSpec> {
-    MODEL_PARAMS
-        .iter()
-        .chain(CYCLE_PARAMS.iter())
-        .chain(NODE_PARAMS.iter())
+    MODEL_PARAMS.iter().chain(CYCLE_PARAMS.iter()).chain(NODE_PARAMS.iter())
 }
 
 /// Looks up any parameter of the node.
@@ -175,9 +171,7 @@ impl NodeConfig {
         let (model, rest) = apply_model_params(&self.model, assignments)?;
         let mut base_cycle = self.cycle.clone();
         if let CycleMode::Timer { .. } = base_cycle.mode {
-            base_cycle.mode = CycleMode::Timer {
-                rate_hz: self.rate_hz,
-            };
+            base_cycle.mode = CycleMode::Timer { rate_hz: self.rate_hz };
         }
         let mut cycle = cycle_config(&base_cycle, &rest)?;
         let mut rate_hz = self.rate_hz;
@@ -284,17 +278,14 @@ pub fn initial_config(
     use anyhow::Context;
     let mut assignments = Vec::new();
     for (path, text) in files {
-        let a = crate::params_file::parse_params_file(text, fqn)
-            .with_context(|| format!("params file {path}"))?;
+        let a = crate::params_file::parse_params_file(text, fqn).with_context(|| format!("params file {path}"))?;
         assignments.extend(a);
     }
     for (n, t) in cli {
         let v = parse_cli_value(n, t).with_context(|| format!("-p {n}:={t}"))?;
         assignments.push((n.clone(), v));
     }
-    let config = NodeConfig::default()
-        .with(&assignments)
-        .context("invalid parameters")?;
+    let config = NodeConfig::default().with(&assignments).context("invalid parameters")?;
     Ok((config, assignments))
 }
 
@@ -320,17 +311,13 @@ mod tests {
             .with(&[("wing.semi_span".into(), ParamValue::Double(-1.0))])
             .unwrap_err();
         assert!(e.to_string().contains("out of range"), "{e}");
-        let e = c
-            .with(&[("nope".into(), ParamValue::Double(1.0))])
-            .unwrap_err();
+        let e = c.with(&[("nope".into(), ParamValue::Double(1.0))]).unwrap_err();
         assert!(e.to_string().contains("nope"));
         let e = c
             .with(&[("curve.alpha_max".into(), ParamValue::Double(-0.1))])
             .unwrap_err();
         assert!(e.to_string().contains("alpha_min"), "{e}");
-        assert!(c
-            .with(&[("use_sim_time".into(), ParamValue::Integer(1))])
-            .is_err());
+        assert!(c.with(&[("use_sim_time".into(), ParamValue::Integer(1))]).is_err());
     }
 
     #[test]

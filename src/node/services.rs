@@ -15,9 +15,11 @@ pub fn from_raw(name: &str, v: &raw::ParameterValue) -> Result<ParamValue, Strin
         raw::ParameterType::INTEGER => ParamValue::Integer(v.int_value),
         raw::ParameterType::DOUBLE => ParamValue::Double(v.double_value),
         raw::ParameterType::STRING => ParamValue::String(v.string_value.clone()),
-        raw::ParameterType::NOT_SET => return Err(format!(
-            "parameter '{name}' cannot be undeclared (every parameter of flipper_lift is declared)"
-        )),
+        raw::ParameterType::NOT_SET => {
+            return Err(format!(
+                "parameter '{name}' cannot be undeclared (every parameter of flipper_lift is declared)"
+            ))
+        }
         t => {
             return Err(format!(
                 "parameter '{name}': array type {t} is not used by flipper_lift"
@@ -172,10 +174,7 @@ pub fn list(prefixes: &[String], depth: u64) -> ListParametersResult {
 
 /// Checks a requested change and returns the new configuration, or the reason of the
 /// refusal (read-only, undeclared, wrong type, out of range, invalid geometry).
-pub fn check_set(
-    cfg: &NodeConfig,
-    params: &[(String, raw::ParameterValue)],
-) -> Result<NodeConfig, String> {
+pub fn check_set(cfg: &NodeConfig, params: &[(String, raw::ParameterValue)]) -> Result<NodeConfig, String> {
     let mut a = Vec::new();
     for (n, v) in params {
         if spec(n).is_none() {
@@ -215,16 +214,8 @@ mod tests {
     fn set_checks() {
         let c = NodeConfig::default();
         let v = |p: &ParamValue| to_raw(Some(p));
-        assert!(check_set(
-            &c,
-            &[("wing.semi_span".into(), v(&ParamValue::Double(2.0)))]
-        )
-        .is_ok());
-        let e = check_set(
-            &c,
-            &[("wing.semi_span".into(), v(&ParamValue::String("x".into())))],
-        )
-        .unwrap_err();
+        assert!(check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::Double(2.0)))]).is_ok());
+        let e = check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::String("x".into())))]).unwrap_err();
         assert!(e.contains("type"), "{e}");
         let e = check_set(&c, &[("output.depth".into(), v(&ParamValue::Integer(3)))]).unwrap_err();
         assert!(e.contains("read-only"), "{e}");

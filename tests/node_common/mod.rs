@@ -4,10 +4,7 @@
 
 use flipper_lift::msgs::{Float64, LiftCurve, LiftPrediction};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
-    Subscription,
-};
+use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -56,11 +53,7 @@ impl NodeProc {
     }
 
     /// Sends a signal (`TERM`, `INT`) and waits up to `timeout` for the exit status.
-    pub fn signal_and_wait(
-        &mut self,
-        sig: &str,
-        timeout: Duration,
-    ) -> Option<std::process::ExitStatus> {
+    pub fn signal_and_wait(&mut self, sig: &str, timeout: Duration) -> Option<std::process::ExitStatus> {
         let _ = Command::new("kill")
             .arg(format!("-{sig}"))
             .arg(self.child.id().to_string())
@@ -117,28 +110,16 @@ impl Peer {
         let node = ctx
             .new_node(
                 NodeName::new("/", name).expect("name"),
-                NodeOptions::new()
-                    .enable_rosout(false)
-                    .start_parameter_services(false),
+                NodeOptions::new().enable_rosout(false).start_parameter_services(false),
             )
             .expect("node");
         Peer { node }
     }
 
-    pub fn publisher<T: Serialize>(
-        &mut self,
-        topic: &str,
-        pkg: &str,
-        ty: &str,
-        q: QosProfile,
-    ) -> Publisher<T> {
+    pub fn publisher<T: Serialize>(&mut self, topic: &str, pkg: &str, ty: &str, q: QosProfile) -> Publisher<T> {
         let t = self
             .node
-            .create_topic(
-                &Name::parse(topic).expect("topic"),
-                MessageTypeName::new(pkg, ty),
-                &q,
-            )
+            .create_topic(&Name::parse(topic).expect("topic"), MessageTypeName::new(pkg, ty), &q)
             .expect("topic");
         self.node.create_publisher(&t, Some(q)).expect("publisher")
     }
@@ -152,15 +133,9 @@ impl Peer {
     ) -> Subscription<T> {
         let t = self
             .node
-            .create_topic(
-                &Name::parse(topic).expect("topic"),
-                MessageTypeName::new(pkg, ty),
-                &q,
-            )
+            .create_topic(&Name::parse(topic).expect("topic"), MessageTypeName::new(pkg, ty), &q)
             .expect("topic");
-        self.node
-            .create_subscription(&t, Some(q))
-            .expect("subscription")
+        self.node.create_subscription(&t, Some(q)).expect("subscription")
     }
 
     pub fn float_pub(&mut self, topic: &str, q: QosProfile) -> Publisher<Float64> {
@@ -240,16 +215,13 @@ pub fn close(a: f64, b: f64, tol: f64) -> bool {
 pub fn default_model() -> &'static flipper_lift::model::Model {
     static M: std::sync::OnceLock<flipper_lift::model::Model> = std::sync::OnceLock::new();
     M.get_or_init(|| {
-        flipper_lift::model::Model::new(&flipper_lift::model::ModelParams::default())
-            .expect("default model")
+        flipper_lift::model::Model::new(&flipper_lift::model::ModelParams::default()).expect("default model")
     })
 }
 
 /// Asserts a published prediction equals the library's `Model::evaluate` for its inputs.
 pub fn assert_matches_library(p: &LiftPrediction, m: &flipper_lift::model::Model) {
-    let e = m
-        .evaluate(p.flow_speed, p.angle_of_attack)
-        .expect("valid inputs");
+    let e = m.evaluate(p.flow_speed, p.angle_of_attack).expect("valid inputs");
     // same binary code on the same inputs: equal to rounding (1e-9 relative)
     let tol = 1e-9;
     for (name, got, want) in [
@@ -261,10 +233,7 @@ pub fn assert_matches_library(p: &LiftPrediction, m: &flipper_lift::model::Model
         ("lift_slope", p.lift_slope, e.lift_slope),
         ("validity_number", p.validity_number, e.validity_number),
     ] {
-        assert!(
-            close(got, want, tol),
-            "{name}: node {got} vs library {want}"
-        );
+        assert!(close(got, want, tol), "{name}: node {got} vs library {want}");
     }
 }
 
