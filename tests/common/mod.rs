@@ -89,10 +89,7 @@ static NEXT_DOMAIN: AtomicU16 = AtomicU16::new(0);
 /// separated by `base` (give each test file its own base, e.g. 10, 30, 50, ...).
 pub fn unique_domain_id(base: u16) -> u16 {
     let n = NEXT_DOMAIN.fetch_add(1, Ordering::SeqCst);
-    assert!(
-        n < 20,
-        "more than 20 domains requested from one test binary"
-    );
+    assert!(n < 20, "more than 20 domains requested from one test binary");
     base + n
 }
 
