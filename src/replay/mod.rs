@@ -1,15 +1,374 @@
-//! Replay of recorded rosbag2 runs through [`crate::cycle`]. (In progress.)
+//! Replay of recorded rosbag2 runs through [`crate::cycle`], with the bag's time as the
+//! clock: the predictions equal what the live node would have published for the same
+//! samples at the same times (one implementation, [`driver::Driver`] over
+//! [`crate::cycle::Cycle`]).
+//!
+//! - [`bag_read`]: rosbag2 input (MCAP and SQLite, directories and bare files).
+//! - [`bag_write`]: rosbag2 output (an MCAP file and metadata.yaml, written under a
+//!   temporary name and renamed when complete).
+//! - [`driver`]: the cycle driven by bag time (on_input and timer modes).
+//! - [`cdr`]: CDR payloads through `cdr_encoding`, the node's encoder.
+//! - [`summary`]: the closing summary and the progress bar.
+//!
+//! User documentation: `docs/replay.md`.
 
-use std::path::PathBuf;
+pub mod bag_read;
+pub mod bag_write;
+pub mod cdr;
+pub mod driver;
+pub mod error;
+pub mod schema;
+pub mod summary;
+
+pub use error::ReplayError;
+
+use crate::cycle::{CycleConfig, Input};
+use crate::model::Model;
+use crate::msgs::{type_names, Float64, LiftPrediction};
+use crate::params::{find_spec, parse_value_text, split_assignment, CYCLE_PARAMS};
+use anyhow::Context;
+use bag_read::Bag;
+use bag_write::{BagWriter, OutputTopic};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Command-line arguments of `flipper_lift replay`.
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct ReplayArgs {
-    /// Input rosbag2 directory, or a bare .mcap / .db3 file.
+    /// Input rosbag2 directory (metadata.yaml + .mcap or .db3 files), or a bare .mcap / .db3 file.
     pub input: PathBuf,
+    /// Output rosbag2 directory (MCAP); default `<input stem>_lift` next to the input.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// Params file (ROS 2 layout, node /flipper_lift); default params/humpback_flipper.yaml.
+    #[arg(long = "params")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter (model or cycle), e.g. --set bumps.amplitude=0 --set cycle.mode=timer.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Topic of the flow speed (std_msgs/msg/Float64).
+    #[arg(long = "speed-topic", default_value = "/flow_speed")]
+    pub speed_topic: String,
+    /// Topic of the angle of attack (std_msgs/msg/Float64).
+    #[arg(long = "aoa-topic", default_value = "/angle_of_attack")]
+    pub aoa_topic: String,
+    /// Topic the predictions are written on.
+    #[arg(long = "output-topic", default_value = "/lift_prediction")]
+    pub output_topic: String,
+    /// Also write one CSV row per prediction to FILE.
+    #[arg(long = "csv", value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Do not copy the input topics into the output bag.
+    #[arg(long = "no-inputs")]
+    pub no_inputs: bool,
+    /// Replace an existing OUTPUT (and --csv FILE).
+    #[arg(long = "force")]
+    pub force: bool,
+    /// No progress bar and no summary.
+    #[arg(short = 'q', long = "quiet")]
+    pub quiet: bool,
 }
 
-/// Runs a replay.
-pub fn run(_args: ReplayArgs) -> anyhow::Result<()> {
-    anyhow::bail!("replay is not implemented yet")
+impl ReplayArgs {
+    /// Arguments for replaying `input` with every option at its default.
+    pub fn new(input: impl Into<PathBuf>) -> Self {
+        ReplayArgs {
+            input: input.into(),
+            output: None,
+            params: None,
+            set: Vec::new(),
+            speed_topic: "/flow_speed".into(),
+            aoa_topic: "/angle_of_attack".into(),
+            output_topic: "/lift_prediction".into(),
+            csv: None,
+            no_inputs: false,
+            force: false,
+            quiet: false,
+        }
+    }
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+fn install_interrupt_handler() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        for sig in [libc::SIGINT, libc::SIGTERM] {
+            // SAFETY: the action only stores to an atomic, which is async-signal-safe.
+            let _ = unsafe {
+                signal_hook_registry::register(sig, || INTERRUPTED.store(true, Ordering::SeqCst))
+            };
+        }
+    });
+}
+
+/// Runs `flipper_lift replay`.
+pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
+    install_interrupt_handler();
+    let s = replay(&args)?;
+    if !args.quiet {
+        eprint!("{}", s.report());
+    }
+    Ok(())
+}
+
+/// The default output of `input`: `<input stem>_lift` next to it.
+pub fn default_output(input: &Path) -> anyhow::Result<PathBuf> {
+    let abs;
+    let p = if input.file_name().is_some() {
+        input
+    } else {
+        abs = input
+            .canonicalize()
+            .with_context(|| format!("{}: cannot resolve", input.display()))?;
+        &abs
+    };
+    let stem = if p.is_dir() {
+        p.file_name()
+    } else {
+        p.file_stem()
+    }
+    .ok_or_else(|| anyhow::anyhow!("{}: cannot derive an output name; give -o", p.display()))?;
+    Ok(p.with_file_name(format!("{}_lift", stem.to_string_lossy())))
+}
+
+/// The model parameters and cycle configuration of a replay: the params file (default
+/// `params/humpback_flipper.yaml`) and `--set` overrides, model and cycle names alike.
+pub fn load_config(
+    params: Option<&Path>,
+    sets: &[String],
+) -> anyhow::Result<(crate::model::ModelParams, CycleConfig)> {
+    let mut model_sets = Vec::new();
+    let mut cycle_sets = Vec::new();
+    for s in sets {
+        let (name, value) = split_assignment(s)?;
+        match find_spec(CYCLE_PARAMS, name) {
+            Some(spec) => {
+                let v = parse_value_text(spec, value).with_context(|| format!("--set {s}"))?;
+                cycle_sets.push((name.to_string(), v));
+            }
+            None => model_sets.push(s.clone()),
+        }
+    }
+    let mp = crate::cli::load_model_params(params, &model_sets)?;
+    let path = params
+        .map(Path::to_path_buf)
+        .unwrap_or_else(crate::cli::default_params_path);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read params file {}", path.display()))?;
+    let mut a = crate::params_file::parse_params_file(&text, "/flipper_lift")
+        .with_context(|| format!("in params file {}", path.display()))?;
+    a.extend(cycle_sets);
+    let cc = crate::params::cycle_config(&CycleConfig::default(), &a)
+        .with_context(|| format!("cycle parameters from {} and --set", path.display()))?;
+    Ok((mp, cc))
+}
+
+/// Checks that `topic` is in the bag as std_msgs/msg/Float64 in CDR.
+fn check_input_topic(bag: &Bag, topic: &str) -> Result<usize, ReplayError> {
+    let i = bag
+        .topic_index(topic)
+        .ok_or_else(|| ReplayError::MissingTopic {
+            topic: topic.to_string(),
+            path: bag.path.clone(),
+            present: bag.topic_list(),
+        })?;
+    let t = &bag.topics[i];
+    if t.type_name != type_names::FLOAT64 {
+        return Err(ReplayError::WrongType {
+            topic: topic.to_string(),
+            path: t.file.clone(),
+            found: if t.type_name.is_empty() {
+                "(none)".into()
+            } else {
+                t.type_name.clone()
+            },
+            expected: type_names::FLOAT64.to_string(),
+        });
+    }
+    if t.serialization_format != "cdr" {
+        return Err(ReplayError::input(
+            &t.file,
+            format!(
+                "topic '{topic}' is serialised as '{}', expected cdr",
+                t.serialization_format
+            ),
+        ));
+    }
+    Ok(i)
+}
+
+/// Performs a replay; returns its summary. Writes nothing that looks finished unless the
+/// whole replay succeeded.
+pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
+    let wall = std::time::Instant::now();
+    let output = match &args.output {
+        Some(o) => o.clone(),
+        None => default_output(&args.input)?,
+    };
+    if args.speed_topic == args.aoa_topic {
+        anyhow::bail!(
+            "--speed-topic and --aoa-topic are both '{}'",
+            args.speed_topic
+        );
+    }
+    if args.output_topic == args.speed_topic || args.output_topic == args.aoa_topic {
+        anyhow::bail!(
+            "--output-topic '{}' is one of the input topics",
+            args.output_topic
+        );
+    }
+    if !args.force {
+        for p in std::iter::once(&output).chain(args.csv.iter()) {
+            if p.exists() {
+                anyhow::bail!(
+                    "{}: already exists (use --force to replace it)",
+                    p.display()
+                );
+            }
+        }
+    }
+    if let (Ok(a), Ok(b)) = (args.input.canonicalize(), output.canonicalize()) {
+        if a == b || a.starts_with(&b) {
+            anyhow::bail!(
+                "{}: the output would replace the input",
+                output.display()
+            );
+        }
+    }
+    let (mp, cycle_config) = load_config(args.params.as_deref(), &args.set)?;
+
+    let bag = bag_read::read_bag(&args.input, &[&args.speed_topic, &args.aoa_topic])?;
+    let speed = check_input_topic(&bag, &args.speed_topic)?;
+    let aoa = check_input_topic(&bag, &args.aoa_topic)?;
+    let model = Model::new(&mp).context("building the model")?;
+
+    let mut out = BagWriter::create(&output, args.force)?;
+    let pred_topic = out.add_topic(OutputTopic {
+        name: args.output_topic.clone(),
+        type_name: type_names::LIFT_PREDICTION.to_string(),
+        schema_encoding: "ros2msg".into(),
+        schema: schema::lift_prediction_schema().into_bytes(),
+        offered_qos_profiles: bag_write::PREDICTION_QOS.to_string(),
+        type_description_hash: String::new(),
+    })?;
+    // input topic index -> output topic index
+    let mut pass = [None, None];
+    if !args.no_inputs {
+        for (k, &i) in [speed, aoa].iter().enumerate() {
+            let t = &bag.topics[i];
+            let (enc, data) = match &t.schema {
+                Some(s) if !s.encoding.is_empty() => (s.encoding.clone(), s.data.clone()),
+                _ => ("ros2msg".to_string(), schema::FLOAT64_MSG.as_bytes().to_vec()),
+            };
+            pass[k] = Some(out.add_topic(OutputTopic {
+                name: t.name.clone(),
+                type_name: t.type_name.clone(),
+                schema_encoding: enc,
+                schema: data,
+                offered_qos_profiles: t.offered_qos_profiles.clone(),
+                type_description_hash: t.type_description_hash.clone(),
+            })?);
+        }
+    }
+    let csv = match &args.csv {
+        Some(p) => Some(summary::CsvWriter::create(p, args.force)?),
+        None => None,
+    };
+
+    let mut sink = Sink {
+        out,
+        csv,
+        stats: summary::Summary::new(&bag, &output, &args.output_topic),
+        pred_topic,
+        seq: 0,
+    };
+    let progress = summary::progress_bar(bag.messages.len() as u64, args.quiet);
+    let mut driver = driver::Driver::new(&model, cycle_config);
+    let mut counts = [0u64; 2];
+    for (n, m) in bag.messages.iter().enumerate() {
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            let partial = sink.out.partial_dir().to_path_buf();
+            drop(sink); // removes the partial output
+            return Err(ReplayError::Interrupted { path: partial }.into());
+        }
+        if n % 8192 == 0 {
+            progress.set_position(n as u64);
+        }
+        let (k, input) = if m.topic == speed {
+            (0, Input::FlowSpeed)
+        } else if m.topic == aoa {
+            (1, Input::AngleOfAttack)
+        } else {
+            continue;
+        };
+        counts[k] += 1;
+        let payload = bag.payload(m);
+        let value = cdr::decode::<Float64>(payload)
+            .map_err(|e| ReplayError::BadMessage {
+                path: bag.files[m.file].clone(),
+                topic: bag.topics[m.topic].name.clone(),
+                index: counts[k] - 1,
+                time: m.log_time,
+                problem: e.to_string(),
+            })?
+            .data;
+        let t = i64::try_from(m.log_time).map_err(|_| {
+            ReplayError::input(
+                &bag.files[m.file],
+                format!("log time {} ns is beyond the year 2262", m.log_time),
+            )
+        })?;
+        driver.advance_to(t, &mut |t, p| sink.prediction(t, &p))?;
+        if let Some(o) = pass[k] {
+            sink.out
+                .write(o, m.log_time, m.publish_time, m.sequence, payload)?;
+        }
+        driver.sample(input, value, t, &mut |t, p| sink.prediction(t, &p))?;
+    }
+    driver.finish(&mut |t, p| sink.prediction(t, &p))?;
+    progress.finish_and_clear();
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        let partial = sink.out.partial_dir().to_path_buf();
+        drop(sink);
+        return Err(ReplayError::Interrupted { path: partial }.into());
+    }
+    let Sink {
+        out,
+        csv,
+        mut stats,
+        ..
+    } = sink;
+    stats.finish(out.message_count(), wall.elapsed());
+    out.finish()?;
+    if let Some(c) = csv {
+        c.finish()?;
+    }
+    Ok(stats)
+}
+
+/// Where predictions go: the output bag, the CSV file, the summary.
+struct Sink {
+    out: BagWriter,
+    csv: Option<summary::CsvWriter>,
+    stats: summary::Summary,
+    pred_topic: usize,
+    seq: u32,
+}
+
+impl Sink {
+    fn prediction(&mut self, t: i64, p: &LiftPrediction) -> Result<(), ReplayError> {
+        let payload = cdr::encode(p).map_err(|e| {
+            ReplayError::output(self.out.final_dir(), format!("encoding a prediction: {e}"))
+        })?;
+        let time = t as u64;
+        self.seq = self.seq.wrapping_add(1);
+        self.out
+            .write(self.pred_topic, time, time, self.seq, &payload)?;
+        if let Some(c) = self.csv.as_mut() {
+            c.row(t, p)?;
+        }
+        self.stats.prediction(t, p);
+        Ok(())
+    }
 }

@@ -1,0 +1,386 @@
+//! Writing a rosbag2 directory: one MCAP file (profile `ros2`, `cdr` channels, `ros2msg`
+//! schemas, zstd chunks) and a version-9 `metadata.yaml`.
+//!
+//! The directory is built under a temporary name next to the output
+//! (`<OUTPUT>.partial-<pid>`) and renamed to OUTPUT only once the MCAP file is finished and
+//! metadata.yaml written; on any error, or if the writer is dropped unfinished, the
+//! temporary directory is removed. Nothing in the output depends on the wall clock, the
+//! host or the number of threads: the same messages give byte-identical files.
+
+use super::error::ReplayError;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use yaml_rust2::{Yaml, YamlEmitter, YamlLoader};
+
+/// The `library` string of the MCAP header (no date, no host: deterministic).
+pub fn library_string() -> String {
+    format!("flipper_lift {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// The QoS flipper_lift offers on `lift_prediction` (reliable, volatile, keep last 10), in
+/// rosbag2's version-9 form.
+pub const PREDICTION_QOS: &str = "- history: keep_last
+  depth: 10
+  reliability: reliable
+  durability: volatile
+  deadline:
+    sec: 9223372036
+    nsec: 854775807
+  lifespan:
+    sec: 9223372036
+    nsec: 854775807
+  liveliness: automatic
+  liveliness_lease_duration:
+    sec: 9223372036
+    nsec: 854775807
+  avoid_ros_namespace_conventions: false
+";
+
+/// A topic of the output bag.
+#[derive(Debug, Clone)]
+pub struct OutputTopic {
+    pub name: String,
+    pub type_name: String,
+    /// Schema encoding (`ros2msg`) and text.
+    pub schema_encoding: String,
+    pub schema: Vec<u8>,
+    /// `offered_qos_profiles` as YAML list text ("" for none).
+    pub offered_qos_profiles: String,
+    /// `type_description_hash` (RIHS01_...) or "".
+    pub type_description_hash: String,
+}
+
+struct TopicState {
+    topic: OutputTopic,
+    channel: u16,
+    count: u64,
+}
+
+/// A rosbag2 bag being written.
+pub struct BagWriter {
+    final_dir: PathBuf,
+    tmp_dir: PathBuf,
+    file_name: String,
+    force: bool,
+    mcap: Option<mcap::Writer<BufWriter<File>>>,
+    topics: Vec<TopicState>,
+    count: u64,
+    bounds: Option<(u64, u64)>,
+    finished: bool,
+}
+
+impl BagWriter {
+    /// Starts a bag that will become `dir`. Refuses an existing `dir` unless `force`.
+    pub fn create(dir: &Path, force: bool) -> Result<Self, ReplayError> {
+        if dir.exists() && !force {
+            return Err(ReplayError::output(
+                dir,
+                "already exists (use --force to replace it)",
+            ));
+        }
+        let name = dir
+            .file_name()
+            .and_then(|n| n.to_str())
+            .filter(|n| !n.is_empty() && *n != "..")
+            .ok_or_else(|| ReplayError::output(dir, "not a usable directory name"))?
+            .to_string();
+        let tmp_dir = partial_path(dir);
+        if tmp_dir.exists() {
+            std::fs::remove_dir_all(&tmp_dir).map_err(|e| ReplayError::output(&tmp_dir, e))?;
+        }
+        std::fs::create_dir_all(&tmp_dir).map_err(|e| ReplayError::output(&tmp_dir, e))?;
+        let file_name = format!("{name}_0.mcap");
+        let mut w = BagWriter {
+            final_dir: dir.to_path_buf(),
+            tmp_dir,
+            file_name,
+            force,
+            mcap: None,
+            topics: Vec::new(),
+            count: 0,
+            bounds: None,
+            finished: false,
+        };
+        let path = w.tmp_dir.join(&w.file_name);
+        let f = File::create(&path).map_err(|e| ReplayError::output(&path, e))?;
+        let opts = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(library_string())
+            .compression(Some(mcap::Compression::Zstd))
+            // single-threaded zstd: the same bytes on every machine
+            .compression_threads(0)
+            .chunk_size(Some(1 << 20));
+        let m = opts
+            .create(BufWriter::with_capacity(1 << 20, f))
+            .map_err(|e| ReplayError::output(&path, e))?;
+        w.mcap = Some(m);
+        Ok(w)
+    }
+
+    /// The directory the bag will be renamed to.
+    pub fn final_dir(&self) -> &Path {
+        &self.final_dir
+    }
+
+    /// The temporary directory being written.
+    pub fn partial_dir(&self) -> &Path {
+        &self.tmp_dir
+    }
+
+    fn mcap_path(&self) -> PathBuf {
+        self.tmp_dir.join(&self.file_name)
+    }
+
+    fn writer(&mut self) -> Result<&mut mcap::Writer<BufWriter<File>>, ReplayError> {
+        let p = self.mcap_path();
+        self.mcap
+            .as_mut()
+            .ok_or_else(|| ReplayError::output(&p, "bag already finished"))
+    }
+
+    /// Adds a topic; returns its index for [`BagWriter::write`].
+    pub fn add_topic(&mut self, topic: OutputTopic) -> Result<usize, ReplayError> {
+        let p = self.mcap_path();
+        let qos = topic.offered_qos_profiles.clone();
+        let w = self.writer()?;
+        let schema = w
+            .add_schema(&topic.type_name, &topic.schema_encoding, &topic.schema)
+            .map_err(|e| ReplayError::output(&p, e))?;
+        let mut meta = BTreeMap::new();
+        meta.insert("offered_qos_profiles".to_string(), qos);
+        let channel = w
+            .add_channel(schema, &topic.name, "cdr", &meta)
+            .map_err(|e| ReplayError::output(&p, e))?;
+        self.topics.push(TopicState {
+            topic,
+            channel,
+            count: 0,
+        });
+        Ok(self.topics.len() - 1)
+    }
+
+    /// Writes one message (CDR payload with its encapsulation header).
+    pub fn write(
+        &mut self,
+        topic: usize,
+        log_time: u64,
+        publish_time: u64,
+        sequence: u32,
+        data: &[u8],
+    ) -> Result<(), ReplayError> {
+        let p = self.mcap_path();
+        let channel = self
+            .topics
+            .get(topic)
+            .map(|t| t.channel)
+            .ok_or_else(|| ReplayError::output(&p, format!("no topic {topic}")))?;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence,
+            log_time,
+            publish_time,
+        };
+        self.writer()?
+            .write_to_known_channel(&header, data)
+            .map_err(|e| ReplayError::output(&p, e))?;
+        self.topics[topic].count += 1;
+        self.count += 1;
+        self.bounds = Some(match self.bounds {
+            None => (log_time, log_time),
+            Some((a, b)) => (a.min(log_time), b.max(log_time)),
+        });
+        Ok(())
+    }
+
+    /// Messages written so far.
+    pub fn message_count(&self) -> u64 {
+        self.count
+    }
+
+    /// Finishes the MCAP file, writes metadata.yaml, and renames the temporary directory to
+    /// the output (replacing an existing one only when forced).
+    pub fn finish(mut self) -> Result<PathBuf, ReplayError> {
+        let p = self.mcap_path();
+        let mut w = self
+            .mcap
+            .take()
+            .ok_or_else(|| ReplayError::output(&p, "bag already finished"))?;
+        w.finish().map_err(|e| ReplayError::output(&p, e))?;
+        let mut inner = w.into_inner();
+        inner.flush().map_err(|e| ReplayError::output(&p, e))?;
+        let f = inner
+            .into_inner()
+            .map_err(|e| ReplayError::output(&p, e.error()))?;
+        f.sync_all().map_err(|e| ReplayError::output(&p, e))?;
+        drop(f);
+        let meta_path = self.tmp_dir.join("metadata.yaml");
+        std::fs::write(&meta_path, self.metadata_yaml())
+            .map_err(|e| ReplayError::output(&meta_path, e))?;
+        if self.final_dir.exists() {
+            if !self.force {
+                return Err(ReplayError::output(
+                    &self.final_dir,
+                    "appeared while replaying (use --force to replace it)",
+                ));
+            }
+            let old = self
+                .final_dir
+                .with_file_name(format!("{}.old-{}", self.dir_name(), std::process::id()));
+            std::fs::rename(&self.final_dir, &old)
+                .map_err(|e| ReplayError::output(&self.final_dir, e))?;
+            std::fs::rename(&self.tmp_dir, &self.final_dir)
+                .map_err(|e| ReplayError::output(&self.final_dir, e))?;
+            let removed = if old.is_dir() {
+                std::fs::remove_dir_all(&old)
+            } else {
+                std::fs::remove_file(&old)
+            };
+            removed.map_err(|e| ReplayError::output(&old, e))?;
+        } else {
+            std::fs::rename(&self.tmp_dir, &self.final_dir)
+                .map_err(|e| ReplayError::output(&self.final_dir, e))?;
+        }
+        self.finished = true;
+        Ok(self.final_dir.clone())
+    }
+
+    fn dir_name(&self) -> String {
+        self.final_dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    }
+
+    /// metadata.yaml in rosbag2's version-9 layout.
+    fn metadata_yaml(&self) -> String {
+        let (start, end) = self.bounds.unwrap_or((0, 0));
+        let duration = end - start;
+        let mut s = String::new();
+        s.push_str("rosbag2_bagfile_information:\n");
+        s.push_str("  version: 9\n");
+        s.push_str("  storage_identifier: mcap\n");
+        s.push_str("  duration:\n");
+        s.push_str(&format!("    nanoseconds: {duration}\n"));
+        s.push_str("  starting_time:\n");
+        s.push_str(&format!("    nanoseconds_since_epoch: {start}\n"));
+        s.push_str(&format!("  message_count: {}\n", self.count));
+        s.push_str("  topics_with_message_count:\n");
+        for t in &self.topics {
+            s.push_str("    - topic_metadata:\n");
+            s.push_str(&format!("        name: {}\n", quote(&t.topic.name)));
+            s.push_str(&format!("        type: {}\n", quote(&t.topic.type_name)));
+            s.push_str("        serialization_format: cdr\n");
+            let qos = qos_block(&t.topic.offered_qos_profiles, "          ");
+            if qos.is_empty() {
+                s.push_str("        offered_qos_profiles: []\n");
+            } else {
+                s.push_str("        offered_qos_profiles:\n");
+                s.push_str(&qos);
+            }
+            s.push_str(&format!(
+                "        type_description_hash: {}\n",
+                quote(&t.topic.type_description_hash)
+            ));
+            s.push_str(&format!("      message_count: {}\n", t.count));
+        }
+        s.push_str("  compression_format: \"\"\n");
+        s.push_str("  compression_mode: \"\"\n");
+        s.push_str("  relative_file_paths:\n");
+        s.push_str(&format!("    - {}\n", quote(&self.file_name)));
+        s.push_str("  files:\n");
+        s.push_str(&format!("    - path: {}\n", quote(&self.file_name)));
+        s.push_str("      starting_time:\n");
+        s.push_str(&format!("        nanoseconds_since_epoch: {start}\n"));
+        s.push_str("      duration:\n");
+        s.push_str(&format!("        nanoseconds: {duration}\n"));
+        s.push_str(&format!("      message_count: {}\n", self.count));
+        s.push_str("  custom_data: ~\n");
+        s.push_str("  ros_distro: \"\"\n");
+        s
+    }
+}
+
+impl Drop for BagWriter {
+    fn drop(&mut self) {
+        if !self.finished {
+            drop(self.mcap.take());
+            let _ = std::fs::remove_dir_all(&self.tmp_dir);
+        }
+    }
+}
+
+/// The temporary name of an output being written: `<OUTPUT>.partial-<pid>`.
+pub fn partial_path(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    out.with_file_name(format!("{name}.partial-{}", std::process::id()))
+}
+
+/// A YAML double-quoted scalar.
+fn quote(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\x{:02x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A QoS list (YAML text of a list) as a block indented by `indent`, or "" if empty or not
+/// a list.
+fn qos_block(text: &str, indent: &str) -> String {
+    let Ok(docs) = YamlLoader::load_from_str(text) else {
+        return String::new();
+    };
+    let Some(y @ Yaml::Array(a)) = docs.first() else {
+        return String::new();
+    };
+    if a.is_empty() {
+        return String::new();
+    }
+    let mut out = String::new();
+    if YamlEmitter::new(&mut out).dump(y).is_err() {
+        return String::new();
+    }
+    let body = out.strip_prefix("---").unwrap_or(&out).trim_start_matches('\n');
+    let mut s = String::new();
+    for line in body.lines() {
+        s.push_str(indent);
+        s.push_str(line);
+        s.push('\n');
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn qos_lists_are_reindented_and_empty_ones_dropped() {
+        let b = qos_block(PREDICTION_QOS, "  ");
+        assert!(b.starts_with("  - history: keep_last\n"), "{b}");
+        let parsed = YamlLoader::load_from_str(&b).unwrap();
+        assert_eq!(parsed[0][0]["depth"].as_i64(), Some(10));
+        assert_eq!(qos_block("[]", "  "), "");
+        assert_eq!(qos_block("", "  "), "");
+        assert_eq!(qos_block("{a: 1}", "  "), "");
+    }
+
+    #[test]
+    fn quoting() {
+        assert_eq!(quote("/a b"), "\"/a b\"");
+        assert_eq!(quote("x\"y\\"), "\"x\\\"y\\\\\"");
+    }
+}

@@ -1,0 +1,66 @@
+//! Errors of the replay: each names the file (or directory) and the problem.
+
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a replay could not read its input or write its output.
+#[derive(Debug, Error)]
+pub enum ReplayError {
+    #[error("{}: {problem}", path.display())]
+    Input { path: PathBuf, problem: String },
+    #[error("{}: cannot read: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: not a readable MCAP file (corrupt or truncated?): {source}", path.display())]
+    Mcap {
+        path: PathBuf,
+        source: mcap::McapError,
+    },
+    #[error("{}: not a readable rosbag2 SQLite file (corrupt or truncated?): {source}", path.display())]
+    Sqlite {
+        path: PathBuf,
+        source: rusqlite::Error,
+    },
+    #[error("topic '{topic}' is not in {}; topics present: {present}", path.display())]
+    MissingTopic {
+        topic: String,
+        path: PathBuf,
+        present: String,
+    },
+    #[error("topic '{topic}' in {} has type {found}, expected {expected}", path.display())]
+    WrongType {
+        topic: String,
+        path: PathBuf,
+        found: String,
+        expected: String,
+    },
+    #[error("{}: message {index} on '{topic}' at {time} ns cannot be decoded: {problem}", path.display())]
+    BadMessage {
+        path: PathBuf,
+        topic: String,
+        index: u64,
+        time: u64,
+        problem: String,
+    },
+    #[error("{}: cannot write: {problem}", path.display())]
+    Output { path: PathBuf, problem: String },
+    #[error("interrupted; no output was finished ({} removed)", path.display())]
+    Interrupted { path: PathBuf },
+}
+
+impl ReplayError {
+    pub(crate) fn input(path: &Path, problem: impl Into<String>) -> Self {
+        ReplayError::Input {
+            path: path.to_path_buf(),
+            problem: problem.into(),
+        }
+    }
+    pub(crate) fn output(path: &Path, problem: impl std::fmt::Display) -> Self {
+        ReplayError::Output {
+            path: path.to_path_buf(),
+            problem: problem.to_string(),
+        }
+    }
+}
