@@ -1,0 +1,78 @@
+//! Live replay: a recorded run played into the live node with /clock (what
+//! `ros2 bag play --clock` does, here `tests/peers/replay_player.py` in rclpy) gives the
+//! same predictions as the offline replay of the same bag, stamped in bag time.
+//!
+//! Speaks DDS: run inside a loopback-only network namespace, e.g.
+//! `/work/shared/bin/isolated env FLIPPER_LIFT_PEERS=... cargo test --offline --test replay_live`.
+
+#[path = "replay_support.rs"]
+mod support;
+
+use std::ffi::OsStr;
+use std::process::{Command, Stdio};
+use support::*;
+
+#[test]
+fn live_replay_with_sim_time_equals_offline_replay() {
+    assert_isolated();
+    let d = temp_dir("replay-live");
+    // 50 Hz per topic: a message every 10 ms, room for the player's /clock lead
+    let bag = write_bag(
+        &d,
+        "live",
+        &["--samples", "150", "--rate", "50", "--gap-at", "60", "--gap", "0.7"],
+    );
+    let out = d.join("live_offline");
+    replay_ok(&[bag.as_os_str(), OsStr::new("-o"), out.as_os_str(), OsStr::new("-q")]);
+    let offline = read_bag(&out).predictions;
+    assert!(offline.len() > 200);
+
+    let domain = unique_domain_id(70);
+    let log = std::fs::File::create(d.join("node.log")).unwrap();
+    let mut node = Command::new(bin())
+        .args(["node", "--ros-args", "-p", "use_sim_time:=true"])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .stdout(Stdio::null())
+        .stderr(log)
+        .spawn()
+        .expect("start the node");
+    let player = python()
+        .arg(peer_script("replay_player.py"))
+        .arg(&bag)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .output()
+        .expect("run replay_player.py");
+    let node_status = node.try_wait().ok().flatten();
+    let _ = node.kill();
+    let _ = node.wait();
+    let node_log = std::fs::read_to_string(d.join("node.log")).unwrap_or_default();
+    assert!(
+        node_status.is_none(),
+        "the node exited early ({node_status:?}): {node_log}"
+    );
+    assert!(
+        player.status.success(),
+        "replay_player.py failed: {}\nnode log: {node_log}",
+        String::from_utf8_lossy(&player.stderr)
+    );
+    let text = String::from_utf8_lossy(&player.stdout);
+    let live = parse_read_bag(&text).predictions;
+    assert_eq!(
+        live.len(),
+        offline.len(),
+        "live and offline replay made different numbers of predictions"
+    );
+    for (i, (l, o)) in live.iter().zip(&offline).enumerate() {
+        // the live prediction is stamped in bag time: the same stamp and numbers
+        let want = (o.log_time, o.msg.clone());
+        assert_same_predictions(
+            std::slice::from_ref(&ReadPrediction {
+                log_time: o.log_time,
+                ..l.clone()
+            }),
+            std::slice::from_ref(&want),
+        );
+        assert_eq!(l.msg.header, o.msg.header, "prediction {i}");
+    }
+}

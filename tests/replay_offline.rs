@@ -1,0 +1,184 @@
+//! Offline replay of bags written by the third-party `rosbags` package (MCAP and SQLite),
+//! read back with rosbags, each prediction compared with the library's cycle over the same
+//! samples and with `Model::evaluate` at its own (U, α); determinism; bare files and
+//! multi-file bags.
+//!
+//! Needs the Python peers (`FLIPPER_LIFT_PEERS`, scripts/setup-peers.sh). Speaks no DDS.
+
+#[path = "replay_support.rs"]
+mod support;
+
+use flipper_lift::replay::driver::predictions;
+use std::ffi::OsStr;
+use support::*;
+
+fn os<S: AsRef<OsStr> + ?Sized>(s: &S) -> &OsStr {
+    s.as_ref()
+}
+
+/// Replays `bag` with `sets`, reads input and output back with rosbags, and checks every
+/// prediction against the library. Returns the output as read.
+fn replay_and_check(bag: &std::path::Path, out: &std::path::Path, sets: &[&str]) -> ReadBag {
+    let mut args: Vec<&OsStr> = vec![os(bag), os("-o"), os(out), os("--quiet")];
+    for s in sets {
+        args.push(os("--set"));
+        args.push(os(*s));
+    }
+    replay_ok(&args);
+    assert!(out.join("metadata.yaml").is_file());
+    let input = read_bag(bag);
+    let output = read_bag(out);
+    let (model, config) = model_and_config(sets);
+    let want = predictions(
+        &model,
+        config,
+        input.samples("/flow_speed", "/angle_of_attack"),
+    );
+    assert!(want.len() > 10, "too few predictions to mean anything");
+    assert_same_predictions(&output.predictions, &want);
+    assert_matches_model(&model, &output.predictions);
+    // the inputs are passed through unchanged, in log-time order
+    assert_eq!(output.floats, input.floats);
+    let types: Vec<(&str, &str)> = output
+        .topics
+        .iter()
+        .map(|(t, ty, _)| (t.as_str(), ty.as_str()))
+        .collect();
+    assert!(types.contains(&("/lift_prediction", "flipper_lift_msgs/msg/LiftPrediction")));
+    assert!(types.contains(&("/flow_speed", "std_msgs/msg/Float64")));
+    output
+}
+
+#[test]
+fn mcap_bag_from_rosbags_gives_the_library_predictions() {
+    let d = temp_dir("replay-mcap");
+    // a 0.8 s silence of the angle topic makes stale predictions (inputs.timeout 0.5 s)
+    let bag = write_bag(
+        &d,
+        "run",
+        &["--storage", "mcap", "--samples", "400", "--gap-at", "150", "--gap", "0.8"],
+    );
+    let out = replay_and_check(&bag, &d.join("run_out"), &[]);
+    let statuses: std::collections::BTreeSet<u8> =
+        out.predictions.iter().map(|p| p.msg.status).collect();
+    assert!(statuses.contains(&1), "no stale prediction: {statuses:?}");
+    assert!(statuses.contains(&0), "no ok prediction: {statuses:?}");
+    assert!(
+        out.predictions.iter().any(|p| p.msg.stall_fraction > 0.0),
+        "the manoeuvre never stalls"
+    );
+}
+
+#[test]
+fn sqlite3_bag_from_rosbags_gives_the_library_predictions() {
+    let d = temp_dir("replay-db3");
+    let bag = write_bag(
+        &d,
+        "humble",
+        &["--storage", "sqlite3", "--version", "8", "--samples", "300"],
+    );
+    replay_and_check(&bag, &d.join("humble_out"), &[]);
+}
+
+#[test]
+fn timer_mode_and_other_parameters_follow_the_params() {
+    let d = temp_dir("replay-timer");
+    let bag = write_bag(&d, "t", &["--samples", "200", "--rate", "80"]);
+    let sets = [
+        "cycle.mode=timer",
+        "cycle.rate_hz=30",
+        "output.frame_id=flipper",
+        "bumps.amplitude=0.1",
+    ];
+    let out = replay_and_check(&bag, &d.join("t_out"), &sets);
+    assert!(out.predictions.iter().all(|p| p.msg.header.frame_id == "flipper"));
+    // ~2.5 s of bag at 30 Hz
+    let n = out.predictions.len();
+    assert!((70..=80).contains(&n), "{n} predictions");
+}
+
+#[test]
+fn replays_are_byte_identical() {
+    let d = temp_dir("replay-determinism");
+    let bag = write_bag(&d, "det", &["--samples", "300"]);
+    let out = d.join("det_lift");
+    let csv = d.join("det.csv");
+    let args = [os(&bag), os("--quiet"), os("--csv"), os(&csv)];
+    replay_ok(&args); // default output: <input stem>_lift next to the input
+    let files = ["metadata.yaml", "det_lift_0.mcap"];
+    let first: Vec<Vec<u8>> = files
+        .iter()
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+        .collect();
+    let first_csv = std::fs::read(&csv).unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1100));
+    let mut args2 = args.to_vec();
+    args2.push(os("--force"));
+    replay_ok(&args2);
+    for (f, a) in files.iter().zip(&first) {
+        let b = std::fs::read(out.join(f)).unwrap();
+        assert!(a == &b, "{f} differs between two replays");
+    }
+    assert!(first_csv == std::fs::read(&csv).unwrap(), "CSV differs");
+    let csv_text = String::from_utf8(first_csv).unwrap();
+    let rows = csv_text.lines().count() - 1;
+    assert_eq!(rows, read_bag(&out).predictions.len());
+}
+
+#[test]
+fn bare_mcap_and_db3_files_and_multi_file_bags() {
+    let d = temp_dir("replay-bare");
+    let mbag = write_bag(&d, "m", &["--samples", "100"]);
+    let sbag = write_bag(&d, "s", &["--storage", "sqlite3", "--samples", "100"]);
+    let (model, config) = model_and_config(&[]);
+    for (file, out) in [
+        (mbag.join("m.mcap"), d.join("m_bare")),
+        (sbag.join("s.db3"), d.join("s_bare")),
+    ] {
+        replay_ok(&[os(&file), os("-o"), os(&out), os("-q")]);
+        let input = read_bag(file.parent().unwrap());
+        let got = read_bag(&out);
+        let want = predictions(
+            &model,
+            config.clone(),
+            input.samples("/flow_speed", "/angle_of_attack"),
+        );
+        assert_same_predictions(&got.predictions, &want);
+    }
+    // two files, one topic each, listed in one metadata.yaml: log-time order across files
+    let a = write_bag(&d, "only_u", &["--samples", "120", "--only", "speed"]);
+    let b = write_bag(&d, "only_a", &["--samples", "120", "--only", "aoa"]);
+    let both = d.join("both");
+    std::fs::create_dir_all(&both).unwrap();
+    std::fs::copy(a.join("only_u.mcap"), both.join("only_u.mcap")).unwrap();
+    std::fs::copy(b.join("only_a.mcap"), both.join("only_a.mcap")).unwrap();
+    let meta = std::fs::read_to_string(a.join("metadata.yaml"))
+        .unwrap()
+        .replace("- only_u.mcap", "- only_a.mcap\n  - only_u.mcap");
+    assert!(meta.contains("only_a.mcap"));
+    std::fs::write(both.join("metadata.yaml"), meta).unwrap();
+    let out = d.join("both_out");
+    replay_ok(&[os(&both), os("-o"), os(&out), os("-q")]);
+    let ua = read_bag(&a);
+    let aa = read_bag(&b);
+    let mut samples = ua.samples("/flow_speed", "/angle_of_attack");
+    samples.extend(aa.samples("/flow_speed", "/angle_of_attack"));
+    samples.sort_by_key(|s| s.2);
+    let want = predictions(&model, config, samples);
+    let got = read_bag(&out);
+    assert!(want.len() > 200);
+    assert_same_predictions(&got.predictions, &want);
+}
+
+#[test]
+fn the_summary_reports_counts_span_and_stall() {
+    let d = temp_dir("replay-summary");
+    let bag = write_bag(&d, "sum", &["--samples", "100"]);
+    let r = replay_ok(&[os(&bag), os("-o"), os(&d.join("sum_out"))]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("read:    200 input messages"), "{err}");
+    assert!(err.contains("wrote:   399 messages (199 predictions"), "{err}");
+    assert!(err.contains("span:    0.995 s"), "{err}");
+    assert!(err.contains("stalled:"), "{err}");
+    assert!(err.contains("largest stall fraction"), "{err}");
+}
