@@ -49,11 +49,7 @@ fn a_missing_topic_lists_the_topics_present() {
 #[test]
 fn a_topic_of_the_wrong_type_is_named_with_its_type_and_file() {
     let d = temp_dir("err-type");
-    let bag = write_bag(
-        &d,
-        "bag",
-        &["--samples", "20", "--aoa-type", "std_msgs/msg/String"],
-    );
+    let bag = write_bag(&d, "bag", &["--samples", "20", "--aoa-type", "std_msgs/msg/String"]);
     let err = fails(&d, &bag, &[]);
     assert!(err.contains("'/angle_of_attack'"), "{err}");
     assert!(err.contains("std_msgs/msg/String"), "{err}");
@@ -62,7 +58,14 @@ fn a_topic_of_the_wrong_type_is_named_with_its_type_and_file() {
     let bag = write_bag(
         &d,
         "bag3",
-        &["--storage", "sqlite3", "--samples", "20", "--aoa-type", "std_msgs/msg/Int32"],
+        &[
+            "--storage",
+            "sqlite3",
+            "--samples",
+            "20",
+            "--aoa-type",
+            "std_msgs/msg/Int32",
+        ],
     );
     let err = fails(&d, &bag, &[]);
     assert!(err.contains("std_msgs/msg/Int32") && err.contains("bag3.db3"), "{err}");

@@ -29,11 +29,7 @@ fn replay_and_check(bag: &std::path::Path, out: &std::path::Path, sets: &[&str])
     let input = read_bag(bag);
     let output = read_bag(out);
     let (model, config) = model_and_config(sets);
-    let want = predictions(
-        &model,
-        config,
-        input.samples("/flow_speed", "/angle_of_attack"),
-    );
+    let want = predictions(&model, config, input.samples("/flow_speed", "/angle_of_attack"));
     assert!(want.len() > 10, "too few predictions to mean anything");
     assert_same_predictions(&output.predictions, &want);
     assert_matches_model(&model, &output.predictions);
@@ -56,11 +52,19 @@ fn mcap_bag_from_rosbags_gives_the_library_predictions() {
     let bag = write_bag(
         &d,
         "run",
-        &["--storage", "mcap", "--samples", "400", "--gap-at", "150", "--gap", "0.8"],
+        &[
+            "--storage",
+            "mcap",
+            "--samples",
+            "400",
+            "--gap-at",
+            "150",
+            "--gap",
+            "0.8",
+        ],
     );
     let out = replay_and_check(&bag, &d.join("run_out"), &[]);
-    let statuses: std::collections::BTreeSet<u8> =
-        out.predictions.iter().map(|p| p.msg.status).collect();
+    let statuses: std::collections::BTreeSet<u8> = out.predictions.iter().map(|p| p.msg.status).collect();
     assert!(statuses.contains(&1), "no stale prediction: {statuses:?}");
     assert!(statuses.contains(&0), "no ok prediction: {statuses:?}");
     assert!(
@@ -106,10 +110,7 @@ fn replays_are_byte_identical() {
     let args = [os(&bag), os("--quiet"), os("--csv"), os(&csv)];
     replay_ok(&args); // default output: <input stem>_lift next to the input
     let files = ["metadata.yaml", "det_lift_0.mcap"];
-    let first: Vec<Vec<u8>> = files
-        .iter()
-        .map(|f| std::fs::read(out.join(f)).unwrap())
-        .collect();
+    let first: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(out.join(f)).unwrap()).collect();
     let first_csv = std::fs::read(&csv).unwrap();
     std::thread::sleep(std::time::Duration::from_millis(1100));
     let mut args2 = args.to_vec();
@@ -138,11 +139,7 @@ fn bare_mcap_and_db3_files_and_multi_file_bags() {
         replay_ok(&[os(&file), os("-o"), os(&out), os("-q")]);
         let input = read_bag(file.parent().unwrap());
         let got = read_bag(&out);
-        let want = predictions(
-            &model,
-            config.clone(),
-            input.samples("/flow_speed", "/angle_of_attack"),
-        );
+        let want = predictions(&model, config.clone(), input.samples("/flow_speed", "/angle_of_attack"));
         assert_same_predictions(&got.predictions, &want);
     }
     // two files, one topic each, listed in one metadata.yaml: log-time order across files

@@ -90,9 +90,7 @@ pub fn parse_read_bag(text: &str) -> ReadBag {
         let f: Vec<&str> = line.split('\t').collect();
         let num = |i: usize| -> f64 { f[i].parse().unwrap_or_else(|_| panic!("{line}")) };
         match f[0] {
-            "T" => b
-                .topics
-                .push((f[1].into(), f[2].into(), f[3].parse().unwrap())),
+            "T" => b.topics.push((f[1].into(), f[2].into(), f[3].parse().unwrap())),
             "F" => b.floats.push((f[1].into(), f[2].parse().unwrap(), num(3))),
             "P" => {
                 assert_eq!(f.len(), 17, "{line}");

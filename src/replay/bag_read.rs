@@ -286,10 +286,7 @@ fn parse_metadata(
                 }
                 _ => String::new(),
             };
-            let hash = tm["type_description_hash"]
-                .as_str()
-                .unwrap_or("")
-                .to_string();
+            let hash = tm["type_description_hash"].as_str().unwrap_or("").to_string();
             topics.insert(name.to_string(), MetaTopic { qos, hash });
         }
     }
@@ -366,11 +363,7 @@ fn read_mcap(
                             })?)
                         };
                         let m = meta.get(&c.topic).cloned().unwrap_or_default();
-                        let qos = c
-                            .metadata
-                            .get("offered_qos_profiles")
-                            .cloned()
-                            .unwrap_or(m.qos);
+                        let qos = c.metadata.get("offered_qos_profiles").cloned().unwrap_or(m.qos);
                         let info = TopicInfo {
                             name: c.topic.clone(),
                             type_name: schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
@@ -436,15 +429,10 @@ fn read_db3(
     if !path.is_file() {
         return Err(ReplayError::input(path, "no such file"));
     }
-    let conn = Connection::open_with_flags(
-        path,
-        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
-    )
-    .map_err(serr)?;
-    // a damaged file is found here rather than halfway through the messages
-    let check: String = conn
-        .query_row("PRAGMA quick_check", [], |r| r.get(0))
+    let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX)
         .map_err(serr)?;
+    // a damaged file is found here rather than halfway through the messages
+    let check: String = conn.query_row("PRAGMA quick_check", [], |r| r.get(0)).map_err(serr)?;
     if check != "ok" {
         return Err(ReplayError::input(
             path,
@@ -483,9 +471,7 @@ fn read_db3(
             defs.insert(t, (enc, text));
         }
     }
-    let mut st = conn
-        .prepare("SELECT * FROM topics ORDER BY id")
-        .map_err(serr)?;
+    let mut st = conn.prepare("SELECT * FROM topics ORDER BY id").map_err(serr)?;
     let cols: Vec<String> = st.column_names().iter().map(|s| s.to_string()).collect();
     let col = |n: &str| cols.iter().position(|c| c == n);
     let (Some(c_id), Some(c_name), Some(c_type)) = (col("id"), col("name"), col("type")) else {
@@ -537,22 +523,13 @@ fn read_db3(
         topic_ids.insert(id, (idx, keep));
     }
     drop(rows);
-    let kept: Vec<i64> = topic_ids
-        .iter()
-        .filter(|(_, (_, k))| *k)
-        .map(|(id, _)| *id)
-        .collect();
+    let kept: Vec<i64> = topic_ids.iter().filter(|(_, (_, k))| *k).map(|(id, _)| *id).collect();
     if kept.is_empty() {
         return Ok(());
     }
-    let list = kept
-        .iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(",");
-    let sql = format!(
-        "SELECT topic_id, timestamp, data FROM messages WHERE topic_id IN ({list}) ORDER BY timestamp, id"
-    );
+    let list = kept.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(",");
+    let sql =
+        format!("SELECT topic_id, timestamp, data FROM messages WHERE topic_id IN ({list}) ORDER BY timestamp, id");
     let mut st = conn.prepare(&sql).map_err(serr)?;
     let mut rows = st.query([]).map_err(serr)?;
     while let Some(r) = rows.next().map_err(serr)? {
@@ -563,9 +540,8 @@ fn read_db3(
         let Some(&(idx, _)) = topic_ids.get(&tid) else {
             continue;
         };
-        let t = u64::try_from(ts).map_err(|_| {
-            ReplayError::input(path, format!("message with negative timestamp {ts}"))
-        })?;
+        let t =
+            u64::try_from(ts).map_err(|_| ReplayError::input(path, format!("message with negative timestamp {ts}")))?;
         bag.push(idx, file_index, t, t, 0, bytes);
     }
     Ok(())

@@ -75,10 +75,7 @@ impl BagWriter {
     /// Starts a bag that will become `dir`. Refuses an existing `dir` unless `force`.
     pub fn create(dir: &Path, force: bool) -> Result<Self, ReplayError> {
         if dir.exists() && !force {
-            return Err(ReplayError::output(
-                dir,
-                "already exists (use --force to replace it)",
-            ));
+            return Err(ReplayError::output(dir, "already exists (use --force to replace it)"));
         }
         let name = dir
             .file_name()
@@ -210,14 +207,11 @@ impl BagWriter {
         w.finish().map_err(|e| ReplayError::output(&p, e))?;
         let mut inner = w.into_inner();
         inner.flush().map_err(|e| ReplayError::output(&p, e))?;
-        let f = inner
-            .into_inner()
-            .map_err(|e| ReplayError::output(&p, e.error()))?;
+        let f = inner.into_inner().map_err(|e| ReplayError::output(&p, e.error()))?;
         f.sync_all().map_err(|e| ReplayError::output(&p, e))?;
         drop(f);
         let meta_path = self.tmp_dir.join("metadata.yaml");
-        std::fs::write(&meta_path, self.metadata_yaml())
-            .map_err(|e| ReplayError::output(&meta_path, e))?;
+        std::fs::write(&meta_path, self.metadata_yaml()).map_err(|e| ReplayError::output(&meta_path, e))?;
         if self.final_dir.exists() {
             if !self.force {
                 return Err(ReplayError::output(
@@ -228,10 +222,8 @@ impl BagWriter {
             let old = self
                 .final_dir
                 .with_file_name(format!("{}.old-{}", self.dir_name(), std::process::id()));
-            std::fs::rename(&self.final_dir, &old)
-                .map_err(|e| ReplayError::output(&self.final_dir, e))?;
-            std::fs::rename(&self.tmp_dir, &self.final_dir)
-                .map_err(|e| ReplayError::output(&self.final_dir, e))?;
+            std::fs::rename(&self.final_dir, &old).map_err(|e| ReplayError::output(&self.final_dir, e))?;
+            std::fs::rename(&self.tmp_dir, &self.final_dir).map_err(|e| ReplayError::output(&self.final_dir, e))?;
             let removed = if old.is_dir() {
                 std::fs::remove_dir_all(&old)
             } else {
@@ -239,8 +231,7 @@ impl BagWriter {
             };
             removed.map_err(|e| ReplayError::output(&old, e))?;
         } else {
-            std::fs::rename(&self.tmp_dir, &self.final_dir)
-                .map_err(|e| ReplayError::output(&self.final_dir, e))?;
+            std::fs::rename(&self.tmp_dir, &self.final_dir).map_err(|e| ReplayError::output(&self.final_dir, e))?;
         }
         self.finished = true;
         Ok(self.final_dir.clone())

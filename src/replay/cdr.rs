@@ -64,10 +64,7 @@ mod tests {
     fn prediction_round_trips_and_bad_payloads_are_errors() {
         let m = LiftPrediction {
             header: Header {
-                stamp: Time {
-                    sec: 3,
-                    nanosec: 7,
-                },
+                stamp: Time { sec: 3, nanosec: 7 },
                 frame_id: "fl".into(),
             },
             lift: 1.5,

@@ -94,10 +94,7 @@ impl<'m> Driver<'m> {
     }
 
     /// End of the input: fires the ticks up to and including the last sample's time.
-    pub fn finish<E>(
-        &mut self,
-        emit: &mut impl FnMut(i64, LiftPrediction) -> Result<(), E>,
-    ) -> Result<(), E> {
+    pub fn finish<E>(&mut self, emit: &mut impl FnMut(i64, LiftPrediction) -> Result<(), E>) -> Result<(), E> {
         if let Some(t) = self.last {
             self.advance_to(t.saturating_add(1), emit)?;
         }

@@ -9,20 +9,11 @@ pub enum ReplayError {
     #[error("{}: {problem}", path.display())]
     Input { path: PathBuf, problem: String },
     #[error("{}: cannot read: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, source: std::io::Error },
     #[error("{}: not a readable MCAP file (corrupt or truncated?): {source}", path.display())]
-    Mcap {
-        path: PathBuf,
-        source: mcap::McapError,
-    },
+    Mcap { path: PathBuf, source: mcap::McapError },
     #[error("{}: not a readable rosbag2 SQLite file (corrupt or truncated?): {source}", path.display())]
-    Sqlite {
-        path: PathBuf,
-        source: rusqlite::Error,
-    },
+    Sqlite { path: PathBuf, source: rusqlite::Error },
     #[error("topic '{topic}' is not in {}; topics present: {present}", path.display())]
     MissingTopic {
         topic: String,

@@ -95,9 +95,7 @@ fn install_interrupt_handler() {
     ONCE.call_once(|| {
         for sig in [libc::SIGINT, libc::SIGTERM] {
             // SAFETY: the action only stores to an atomic, which is async-signal-safe.
-            let _ = unsafe {
-                signal_hook_registry::register(sig, || INTERRUPTED.store(true, Ordering::SeqCst))
-            };
+            let _ = unsafe { signal_hook_registry::register(sig, || INTERRUPTED.store(true, Ordering::SeqCst)) };
         }
     });
 }
@@ -123,21 +121,14 @@ pub fn default_output(input: &Path) -> anyhow::Result<PathBuf> {
             .with_context(|| format!("{}: cannot resolve", input.display()))?;
         &abs
     };
-    let stem = if p.is_dir() {
-        p.file_name()
-    } else {
-        p.file_stem()
-    }
-    .ok_or_else(|| anyhow::anyhow!("{}: cannot derive an output name; give -o", p.display()))?;
+    let stem = if p.is_dir() { p.file_name() } else { p.file_stem() }
+        .ok_or_else(|| anyhow::anyhow!("{}: cannot derive an output name; give -o", p.display()))?;
     Ok(p.with_file_name(format!("{}_lift", stem.to_string_lossy())))
 }
 
 /// The model parameters and cycle configuration of a replay: the params file (default
 /// `params/humpback_flipper.yaml`) and `--set` overrides, model and cycle names alike.
-pub fn load_config(
-    params: Option<&Path>,
-    sets: &[String],
-) -> anyhow::Result<(crate::model::ModelParams, CycleConfig)> {
+pub fn load_config(params: Option<&Path>, sets: &[String]) -> anyhow::Result<(crate::model::ModelParams, CycleConfig)> {
     let mut model_sets = Vec::new();
     let mut cycle_sets = Vec::new();
     for s in sets {
@@ -154,8 +145,7 @@ pub fn load_config(
     let path = params
         .map(Path::to_path_buf)
         .unwrap_or_else(crate::cli::default_params_path);
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read params file {}", path.display()))?;
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read params file {}", path.display()))?;
     let mut a = crate::params_file::parse_params_file(&text, "/flipper_lift")
         .with_context(|| format!("in params file {}", path.display()))?;
     a.extend(cycle_sets);
@@ -166,13 +156,11 @@ pub fn load_config(
 
 /// Checks that `topic` is in the bag as std_msgs/msg/Float64 in CDR.
 fn check_input_topic(bag: &Bag, topic: &str) -> Result<usize, ReplayError> {
-    let i = bag
-        .topic_index(topic)
-        .ok_or_else(|| ReplayError::MissingTopic {
-            topic: topic.to_string(),
-            path: bag.path.clone(),
-            present: bag.topic_list(),
-        })?;
+    let i = bag.topic_index(topic).ok_or_else(|| ReplayError::MissingTopic {
+        topic: topic.to_string(),
+        path: bag.path.clone(),
+        present: bag.topic_list(),
+    })?;
     let t = &bag.topics[i];
     if t.type_name != type_names::FLOAT64 {
         return Err(ReplayError::WrongType {
@@ -207,33 +195,21 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
         None => default_output(&args.input)?,
     };
     if args.speed_topic == args.aoa_topic {
-        anyhow::bail!(
-            "--speed-topic and --aoa-topic are both '{}'",
-            args.speed_topic
-        );
+        anyhow::bail!("--speed-topic and --aoa-topic are both '{}'", args.speed_topic);
     }
     if args.output_topic == args.speed_topic || args.output_topic == args.aoa_topic {
-        anyhow::bail!(
-            "--output-topic '{}' is one of the input topics",
-            args.output_topic
-        );
+        anyhow::bail!("--output-topic '{}' is one of the input topics", args.output_topic);
     }
     if !args.force {
         for p in std::iter::once(&output).chain(args.csv.iter()) {
             if p.exists() {
-                anyhow::bail!(
-                    "{}: already exists (use --force to replace it)",
-                    p.display()
-                );
+                anyhow::bail!("{}: already exists (use --force to replace it)", p.display());
             }
         }
     }
     if let (Ok(a), Ok(b)) = (args.input.canonicalize(), output.canonicalize()) {
         if a == b || a.starts_with(&b) {
-            anyhow::bail!(
-                "{}: the output would replace the input",
-                output.display()
-            );
+            anyhow::bail!("{}: the output would replace the input", output.display());
         }
     }
     let (mp, cycle_config) = load_config(args.params.as_deref(), &args.set)?;
@@ -321,8 +297,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
         })?;
         driver.advance_to(t, &mut |t, p| sink.prediction(t, &p))?;
         if let Some(o) = pass[k] {
-            sink.out
-                .write(o, m.log_time, m.publish_time, m.sequence, payload)?;
+            sink.out.write(o, m.log_time, m.publish_time, m.sequence, payload)?;
         }
         driver.sample(input, value, t, &mut |t, p| sink.prediction(t, &p))?;
     }
@@ -334,10 +309,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
         return Err(ReplayError::Interrupted { path: partial }.into());
     }
     let Sink {
-        out,
-        csv,
-        mut stats,
-        ..
+        out, csv, mut stats, ..
     } = sink;
     stats.finish(out.message_count(), wall.elapsed());
     out.finish()?;
@@ -358,13 +330,11 @@ struct Sink {
 
 impl Sink {
     fn prediction(&mut self, t: i64, p: &LiftPrediction) -> Result<(), ReplayError> {
-        let payload = cdr::encode(p).map_err(|e| {
-            ReplayError::output(self.out.final_dir(), format!("encoding a prediction: {e}"))
-        })?;
+        let payload = cdr::encode(p)
+            .map_err(|e| ReplayError::output(self.out.final_dir(), format!("encoding a prediction: {e}")))?;
         let time = t as u64;
         self.seq = self.seq.wrapping_add(1);
-        self.out
-            .write(self.pred_topic, time, time, self.seq, &payload)?;
+        self.out.write(self.pred_topic, time, time, self.seq, &payload)?;
         if let Some(c) = self.csv.as_mut() {
             c.row(t, p)?;
         }

@@ -36,16 +36,12 @@ uint32 nanosec
 pub const FLOAT64_MSG: &str = "float64 data\n";
 
 /// The separator line before each dependency.
-pub const SEPARATOR: &str =
-    "================================================================================";
+pub const SEPARATOR: &str = "================================================================================";
 
 /// The full `ros2msg` schema text of `flipper_lift_msgs/msg/LiftPrediction`.
 pub fn lift_prediction_schema() -> String {
     let mut s = String::from(LIFT_PREDICTION_MSG.trim_end());
-    for (name, text) in [
-        ("std_msgs/Header", HEADER_MSG),
-        ("builtin_interfaces/Time", TIME_MSG),
-    ] {
+    for (name, text) in [("std_msgs/Header", HEADER_MSG), ("builtin_interfaces/Time", TIME_MSG)] {
         s.push('\n');
         s.push_str(SEPARATOR);
         s.push_str("\nMSG: ");

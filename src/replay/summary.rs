@@ -124,10 +124,7 @@ impl Summary {
             self.time_stalled
         ));
         if let Some((f, t)) = self.largest_stall {
-            let rel = self
-                .span
-                .map(|(a, _)| (t - a as i64) as f64 * 1e-9)
-                .unwrap_or(0.0);
+            let rel = self.span.map(|(a, _)| (t - a as i64) as f64 * 1e-9).unwrap_or(0.0);
             s.push_str(&format!(
                 "  largest stall fraction: {f:.4} at {rel:.3} s into the bag\n"
             ));
@@ -135,10 +132,7 @@ impl Summary {
         if !statuses.is_empty() {
             s.push_str(&format!("  status:  {}\n", statuses.join(", ")));
         }
-        s.push_str(&format!(
-            "  took:    {wall:.2} s ({:.0} input messages/s)\n",
-            rate
-        ));
+        s.push_str(&format!("  took:    {wall:.2} s ({:.0} input messages/s)\n", rate));
         s
     }
 }
@@ -149,9 +143,7 @@ pub fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template(
-        "replay {bar:40} {pos}/{len} messages ({per_sec}, {eta} left)",
-    ) {
+    if let Ok(style) = ProgressStyle::with_template("replay {bar:40} {pos}/{len} messages ({per_sec}, {eta} left)") {
         pb.set_style(style);
     }
     pb
@@ -170,10 +162,7 @@ pub const CSV_HEADER: &str = "time_ns,stamp_ns,flow_speed,angle_of_attack,lift,l
 impl CsvWriter {
     pub fn create(path: &Path, force: bool) -> Result<Self, ReplayError> {
         if path.exists() && !force {
-            return Err(ReplayError::output(
-                path,
-                "already exists (use --force to replace it)",
-            ));
+            return Err(ReplayError::output(path, "already exists (use --force to replace it)"));
         }
         let tmp = super::bag_write::partial_path(path);
         let f = File::create(&tmp).map_err(|e| ReplayError::output(&tmp, e))?;
@@ -215,9 +204,7 @@ impl CsvWriter {
     pub fn finish(mut self) -> Result<(), ReplayError> {
         let tmp = self.tmp.clone();
         if let Some(w) = self.w.take() {
-            let f = w
-                .into_inner()
-                .map_err(|e| ReplayError::output(&tmp, e.error()))?;
+            let f = w.into_inner().map_err(|e| ReplayError::output(&tmp, e.error()))?;
             f.sync_all().map_err(|e| ReplayError::output(&tmp, e))?;
         }
         std::fs::rename(&tmp, &self.path).map_err(|e| ReplayError::output(&self.path, e))?;
