@@ -214,10 +214,14 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
     }
     let (mp, cycle_config) = load_config(args.params.as_deref(), &args.set)?;
 
+    let t_read = std::time::Instant::now();
     let bag = bag_read::read_bag(&args.input, &[&args.speed_topic, &args.aoa_topic])?;
+    let read_s = t_read.elapsed();
     let speed = check_input_topic(&bag, &args.speed_topic)?;
     let aoa = check_input_topic(&bag, &args.aoa_topic)?;
+    let t_model = std::time::Instant::now();
     let model = Model::new(&mp).context("building the model")?;
+    let model_s = t_model.elapsed();
 
     let mut out = BagWriter::create(&output, args.force)?;
     let pred_topic = out.add_topic(OutputTopic {
@@ -311,6 +315,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
     let Sink {
         out, csv, mut stats, ..
     } = sink;
+    stats.phases = Some((read_s, model_s));
     stats.finish(out.message_count(), wall.elapsed());
     out.finish()?;
     if let Some(c) = csv {

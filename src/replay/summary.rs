@@ -35,6 +35,8 @@ pub struct Summary {
     pub largest_stall: Option<(f64, i64)>,
     /// Wall-clock time of the replay.
     pub wall: Duration,
+    /// Wall-clock time of reading the input and of building the model.
+    pub phases: Option<(Duration, Duration)>,
     last: Option<(i64, f64)>,
 }
 
@@ -132,7 +134,16 @@ impl Summary {
         if !statuses.is_empty() {
             s.push_str(&format!("  status:  {}\n", statuses.join(", ")));
         }
-        s.push_str(&format!("  took:    {wall:.2} s ({:.0} input messages/s)\n", rate));
+        s.push_str(&format!("  took:    {wall:.2} s ({:.0} input messages/s)", rate));
+        if let Some((r, m)) = self.phases {
+            s.push_str(&format!(
+                ": reading {:.2} s, model build {:.2} s, replay and writing {:.2} s",
+                r.as_secs_f64(),
+                m.as_secs_f64(),
+                (wall - r.as_secs_f64() - m.as_secs_f64()).max(0.0)
+            ));
+        }
+        s.push('\n');
         s
     }
 }
