@@ -1,5 +1,5 @@
 //! Writing a rosbag2 directory: one MCAP file (profile `ros2`, `cdr` channels, `ros2msg`
-//! schemas, zstd chunks) and a version-9 `metadata.yaml`.
+//! schemas, lz4 chunks) and a version-9 `metadata.yaml`.
 //!
 //! The directory is built under a temporary name next to the output
 //! (`<OUTPUT>.partial-<pid>`) and renamed to OUTPUT only once the MCAP file is finished and
@@ -63,6 +63,7 @@ pub struct BagWriter {
     final_dir: PathBuf,
     tmp_dir: PathBuf,
     file_name: String,
+    mcap_path: PathBuf,
     force: bool,
     mcap: Option<mcap::Writer<BufWriter<File>>>,
     topics: Vec<TopicState>,
@@ -91,6 +92,7 @@ impl BagWriter {
         let file_name = format!("{name}_0.mcap");
         let mut w = BagWriter {
             final_dir: dir.to_path_buf(),
+            mcap_path: tmp_dir.join(&file_name),
             tmp_dir,
             file_name,
             force,
@@ -105,8 +107,10 @@ impl BagWriter {
         let opts = mcap::WriteOptions::new()
             .profile("ros2")
             .library(library_string())
-            .compression(Some(mcap::Compression::Zstd))
-            // single-threaded zstd: the same bytes on every machine
+            // lz4: several times faster than zstd here (zstd took 40 % of a replay), read
+            // by Foxglove, PlotJuggler, rosbag2_storage_mcap and rosbags alike
+            .compression(Some(mcap::Compression::Lz4))
+            // no compression threads: the same bytes on every machine
             .compression_threads(0)
             .chunk_size(Some(1 << 20));
         let m = opts
@@ -127,7 +131,7 @@ impl BagWriter {
     }
 
     fn mcap_path(&self) -> PathBuf {
-        self.tmp_dir.join(&self.file_name)
+        self.mcap_path.clone()
     }
 
     fn writer(&mut self) -> Result<&mut mcap::Writer<BufWriter<File>>, ReplayError> {
@@ -167,21 +171,23 @@ impl BagWriter {
         sequence: u32,
         data: &[u8],
     ) -> Result<(), ReplayError> {
-        let p = self.mcap_path();
         let channel = self
             .topics
             .get(topic)
             .map(|t| t.channel)
-            .ok_or_else(|| ReplayError::output(&p, format!("no topic {topic}")))?;
+            .ok_or_else(|| ReplayError::output(&self.mcap_path, format!("no topic {topic}")))?;
         let header = mcap::records::MessageHeader {
             channel_id: channel,
             sequence,
             log_time,
             publish_time,
         };
-        self.writer()?
-            .write_to_known_channel(&header, data)
-            .map_err(|e| ReplayError::output(&p, e))?;
+        let Some(w) = self.mcap.as_mut() else {
+            return Err(ReplayError::output(&self.mcap_path, "bag already finished"));
+        };
+        if let Err(e) = w.write_to_known_channel(&header, data) {
+            return Err(ReplayError::output(&self.mcap_path, e));
+        }
         self.topics[topic].count += 1;
         self.count += 1;
         self.bounds = Some(match self.bounds {

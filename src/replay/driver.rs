@@ -146,7 +146,7 @@ mod tests {
         assert_eq!(p.len(), 2);
         assert_eq!(p[0].0, 5 * MS);
         assert_eq!(p[1].0, 10 * MS);
-        assert_eq!(p[1].1.flow_speed, 2.5);
+        assert_eq!(p[1].1.flow_speed.to_bits(), 2.5f64.to_bits());
     }
 
     #[test]
@@ -166,7 +166,7 @@ mod tests {
         let p = predictions(&m, cfg, s);
         let times: Vec<i64> = p.iter().map(|x| x.0).collect();
         assert_eq!(times, vec![10 * MS, 20 * MS, 30 * MS]);
-        assert_eq!(p[1].1.flow_speed, 3.0);
+        assert_eq!(p[1].1.flow_speed.to_bits(), 3.0f64.to_bits());
         assert_eq!(p[2].1.header.stamp.to_nanos(), 30 * MS);
     }
 
