@@ -6,7 +6,7 @@
   ros__parameters:
     wing:
       semi_span: 3.6             # m, root to tip of one flipper (the wing is both, -s..s)
-      root_chord: 0.751420       # m, root chord c0 = 4 s / (pi * 6.1): aspect ratio 6.1 per flipper
+      root_chord: 0.751420059187965  # m, root chord c0 = 4 s / (pi * 6.1): aspect ratio 6.1 per flipper
       thickness_ratio: 0.23      # t0/c0 of the smooth wing, constant along the span (0 < t/c < 0.5)
     bumps:
       amplitude: 0.06            # eta, bump amplitude relative to the local chord (typical humpback)
@@ -15,7 +15,7 @@
       density: 1025.0            # kg/m^3, sea water (enters the lift in newtons only)
       kinematic_viscosity: 1.35e-6  # m^2/s, sea water (enters the Stratford criterion via Re)
     stall:
-      calibration_angle: 0.20943951023931953  # rad (12 deg), stall angle of the smooth wing
+      calibration_angle: 0.20943951023931956  # rad (12 deg), stall angle of the smooth wing
       calibration_mode: current_speed  # current_speed | fixed_speed (thresholds at calibration_speed)
       calibration_speed: 2.6     # m/s, calibration speed used in fixed_speed mode
       post_stall_lift_coefficient: 0.6  # section lift coefficient of a stalled section

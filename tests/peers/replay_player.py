@@ -17,6 +17,7 @@ Speaks DDS: run it only inside a loopback-only network namespace.
 """
 
 import argparse
+import os
 import sys
 import threading
 import time
@@ -104,11 +105,25 @@ def main() -> int:
         now = time.monotonic()
         if due - lead > now:
             time.sleep(due - lead - now)
+        else:
+            start += now - (due - lead)  # a late answer shifts the rest of the schedule
         clock_pub.publish(Clock(clock=stamp(t)))
         with lock:
             current[0] = t
         time.sleep(lead)
+        with lock:
+            before = len(got)
         pubs[topic].publish(Float64(data=float(value)))
+        # lockstep (a test player, unlike `ros2 bag play`): DDS keeps order within a topic
+        # but not across the two input topics, so wait for the node's answer to this
+        # sample (on_input mode: one prediction per sample once both inputs are known)
+        # before playing the next one
+        wait_until = time.monotonic() + 2.0
+        while time.monotonic() < wait_until:
+            with lock:
+                if len(got) > before:
+                    break
+            time.sleep(0.0005)
     last = -1
     while True:
         time.sleep(a.settle)
@@ -126,10 +141,11 @@ def main() -> int:
             print("\t".join(["P", a.output_topic, str(t), str(h.stamp.sec), str(h.stamp.nanosec),
                              h.frame_id] + [repr(float(x)) for x in nums]
                             + [str(m.status), m.status_text]))
-    ex.shutdown()
-    node.destroy_node()
-    rclpy.try_shutdown()
-    return 0
+    # leave at once: tearing rclpy down while the daemon spinner thread is inside the
+    # executor aborts the process ("terminate called without an active exception")
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 if __name__ == "__main__":
