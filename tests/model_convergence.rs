@@ -1,11 +1,10 @@
-//! Convergence in stations (MODEL.md §6), at several speeds and angles through stall.
+//! Convergence in stations (MODEL.md §6): C_L and stall fraction within 1e-4 of a much finer
+//! run, at several speeds, on a fine grid of angles through the whole stall.
 //!
-//! KNOWN GAP: MODEL.md asks for C_L and stall fraction within 1e-4 of a much finer run. The
-//! default station count (M = 24k = 864 for k = 36) reaches about 1.3e-3 against 4M; the
-//! error shrinks about 4x per doubling of M (864: 1.2e-3, 1728: 2.2e-4, 3456: 4e-5 against
-//! 6912), worst near full stall where α_st(θ) has jumps between neighbouring stations.
-//! 1e-4 needs M ≈ 3000, which would make the build and the per-cycle query about 4x
-//! slower. This test pins the measured convergence so that a change shows.
+//! The quadrature reconstructs α_st(θ) over each cell as the quadratic through the station
+//! and its neighbours (src/model/lift.rs). The measured worst over 4°…22° in steps of 0.02°
+//! (2026-12-13), default M = 24k against 8M: η = 0.06, k = 36: 3.6e-5 in C_L, 5.4e-5 in stall fraction;
+//! η = 0.1, k = 16: 8.9e-6 and 1.4e-5. Doubling M shrinks the error about 7 times.
 
 use flipper_lift::model::{Downwash, Model, ModelParams};
 
@@ -16,43 +15,39 @@ fn curve(p: &ModelParams, u: f64, alphas: &[f64]) -> flipper_lift::model::Curve 
         .unwrap()
 }
 
+fn worst(a: &flipper_lift::model::Curve, b: &flipper_lift::model::Curve) -> (f64, f64) {
+    a.points.iter().zip(&b.points).fold((0.0f64, 0.0f64), |w, (x, y)| {
+        (
+            w.0.max((x.lift_coefficient - y.lift_coefficient).abs()),
+            w.1.max((x.stall_fraction - y.stall_fraction).abs()),
+        )
+    })
+}
+
 #[test]
 fn lift_and_stall_fraction_converge_in_stations() {
-    let alphas: Vec<f64> = (0..=44).map(|i| (4.0 + i as f64 * 0.37).to_radians()).collect();
+    let alphas: Vec<f64> = (0..=900).map(|i| (4.0 + i as f64 * 0.02).to_radians()).collect();
     for (eta, k) in [(0.06, 36), (0.1, 16)] {
         let p = ModelParams::default().with_bumps(eta, k);
         let m_default = p.effective_stations();
-        let mut fine = p.clone();
-        fine.numerics.stations = 4 * m_default;
+        let with = |mult: usize| {
+            let mut q = p.clone();
+            q.numerics.stations = mult * m_default;
+            q
+        };
         for u in [1.0, 2.6] {
-            let a = curve(&p, u, &alphas);
-            let b = curve(&fine, u, &alphas);
-            let mut worst = (0.0f64, 0.0f64);
-            for (x, y) in a.points.iter().zip(&b.points) {
-                worst.0 = worst.0.max((x.lift_coefficient - y.lift_coefficient).abs());
-                worst.1 = worst.1.max((x.stall_fraction - y.stall_fraction).abs());
-            }
+            let fine = curve(&with(8), u, &alphas);
+            let a = worst(&curve(&p, u, &alphas), &fine);
+            let b = worst(&curve(&with(2), u, &alphas), &fine);
             eprintln!(
-                "eta {eta} k {k} U {u}: M = {m_default} vs {}: |dC_L| {:.2e}, |d sf| {:.2e}",
-                4 * m_default,
-                worst.0,
-                worst.1
+                "eta {eta} k {k} U {u}: M = {m_default} vs 8M: |dC_L| {:.2e}, |d sf| {:.2e}; 2M vs 8M: {:.2e}, {:.2e}",
+                a.0, a.1, b.0, b.1
             );
-            assert!(worst.0 < 2e-3 && worst.1 < 2e-3, "eta {eta} k {k} U {u}: {worst:?}");
-            // and a finer run converges: 4M against 8M is at least 4x closer
-            let mut finer = p.clone();
-            finer.numerics.stations = 8 * m_default;
-            let c = curve(&finer, u, &alphas);
-            let w2 = b
-                .points
-                .iter()
-                .zip(&c.points)
-                .map(|(x, y)| (x.lift_coefficient - y.lift_coefficient).abs())
-                .fold(0.0, f64::max);
+            assert!(a.0 < 1e-4 && a.1 < 1e-4, "eta {eta} k {k} U {u}: {a:?}");
+            // and it converges: doubling the stations brings it at least 3x closer
             assert!(
-                w2 < worst.0 / 4.0 && w2 < 2e-4,
-                "eta {eta} k {k} U {u}: 4M vs 8M {w2} after {}",
-                worst.0
+                b.0 < a.0 / 3.0 && b.1 < a.1 / 3.0,
+                "eta {eta} k {k} U {u}: 2M {b:?} after M {a:?}"
             );
         }
     }

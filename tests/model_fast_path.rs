@@ -5,19 +5,18 @@
 //! Speeds are chosen between table nodes and between the nodes of the finer derived-angle
 //! grid (where interpolation error is largest), plus the ends of the table; both signs of α.
 //!
-//! On the default humpback geometry at U ≥ 0.4 m/s the issue's tolerances hold (measured
-//! worst: 6e-6 in stall fraction, 7e-4°).
+//! Between table nodes most stations' α_st(U) is a smooth function interpolated by a cubic
+//! in ln U; where a station's α_st breaks in speed (it leaves the state "separated as
+//! α_e → 0", or jumps to another branch of x_s/c = x_crit), the break is located at build
+//! time and the station is interpolated one-sidedly (src/model/breaks.rs). Without that,
+//! the worst differences were 2e-2 below 0.4 m/s, 1.3e-3 with fixed_speed calibration and
+//! 1.3e-4 for eta = 0.1; with it every case below meets the issue's tolerances over the
+//! whole table range 0.05…20 m/s. Measured worst (2026-12-13): humpback 2.0e-5 in C_L,
+//! 9.5e-5 in stall fraction (both below 0.4 m/s), 1.7e-3°; fixed_speed 1.5e-6, 7.5e-3°;
+//! eta = 0.1 9e-7, 2.9e-6, 2.3e-4°.
 //!
-//! KNOWN GAP (asserted below as measured bounds, not hidden; see the issue note): between
-//! table nodes the interpolated stall angles of a few stations are off where α_st(U) jumps
-//! (a separation point moving from the trailing-edge region to an interior crossing), so
-//! for η = 0.1 the worst differences found are 1.3e-4 in stall fraction and 0.024° in a
-//! derived angle, and with fixed_speed calibration 1.3e-3 and 0.083°. Also below 0.4 m/s (chord Reynolds numbers
-//! under 2e5, far below the paper's Re > 5e5) the literal Stratford criterion makes the
-//! per-station stall angles jump with speed, and the cubic interpolation across a jump
-//! misplaces those stations: C_L and stall fraction there differ from the direct
-//! computation by up to about 2e-2. `low_speed_error_is_bounded_and_reported` pins that
-//! bound so a regression (or an improvement) shows.
+//! Not covered by these speeds: within 6e-5 of a table interval of a located break (the
+//! bisection's resolution) the station concerned can still be on the wrong side.
 
 use flipper_lift::model::{CalibrationMode, Model, ModelParams};
 
@@ -78,12 +77,14 @@ fn compare(m: &Model, speeds: &[f64]) -> Worst {
     w
 }
 
-/// Asserts the worst differences at U ≥ 0.4 m/s against `tol` (C_L and stall fraction)
-/// and `tol_deg` (derived angles).
+/// Asserts the worst differences over the whole table range against `tol` (C_L and stall
+/// fraction) and `tol_deg` (derived angles).
 fn check(m: &Model, label: &str, tol: f64, tol_deg: f64) {
-    let w = compare(m, &off_node_speeds(m, 0.4));
+    let (breaks, overridden) = m.table_breaks();
+    let w = compare(m, &off_node_speeds(m, 0.0));
     eprintln!(
-        "{label} (U >= 0.4 m/s): worst |dC_L| = {:.2e}, |d stall fraction| = {:.2e}, |d angle| = {:.2e} deg",
+        "{label} (0.05..20 m/s, {breaks} breaks, {overridden} one-sided intervals): worst |dC_L| = {:.2e}, \
+         |d stall fraction| = {:.2e}, |d angle| = {:.2e} deg",
         w.cl, w.sf, w.angle_deg
     );
     assert!(w.cl <= tol && w.sf <= tol, "{label}: |dC_L| {} |dsf| {}", w.cl, w.sf);
@@ -97,7 +98,8 @@ fn check(m: &Model, label: &str, tol: f64, tol_deg: f64) {
 #[test]
 fn fast_path_matches_direct_humpback_current_speed() {
     let m = Model::new(&ModelParams::default()).unwrap();
-    // the issue's tolerances, met on the default geometry
+    // the default geometry has breaks to handle (low speeds, tips): the test exercises them
+    assert!(m.table_breaks().0 > 0);
     check(&m, "humpback current_speed", 1e-4, 0.01);
 }
 
@@ -106,32 +108,12 @@ fn fast_path_matches_direct_fixed_speed_calibration() {
     let mut p = ModelParams::default();
     p.stall.calibration_mode = CalibrationMode::FixedSpeed;
     let m = Model::new(&p).unwrap();
-    // measured bound, not the issue's 1e-4 / 0.01° (KNOWN GAP)
-    check(&m, "humpback fixed_speed", 2e-3, 0.12);
+    check(&m, "humpback fixed_speed", 1e-4, 0.01);
 }
 
 #[test]
 fn fast_path_matches_direct_paper_fig3b_wing() {
     // eta = 0.1, k = 36: the paper's Fig. 3(b) case, far from the default geometry
     let m = Model::new(&ModelParams::default().with_bumps(0.1, 36)).unwrap();
-    // measured bound, not the issue's 1e-4 / 0.01° (KNOWN GAP)
-    check(&m, "eta 0.1 k 36", 2e-4, 0.03);
-}
-
-#[test]
-fn low_speed_error_is_bounded_and_reported() {
-    let m = Model::new(&ModelParams::default()).unwrap();
-    let speeds: Vec<f64> = off_node_speeds(&m, 0.0).into_iter().filter(|u| *u < 0.4).collect();
-    let w = compare(&m, &speeds);
-    eprintln!(
-        "humpback below 0.4 m/s: worst |dC_L| = {:.2e}, |d stall fraction| = {:.2e}, |d angle| = {:.2e} deg",
-        w.cl, w.sf, w.angle_deg
-    );
-    assert!(
-        w.cl <= 2e-2 && w.sf <= 3e-2 && w.angle_deg <= 0.2,
-        "below 0.4 m/s: {} {} {}",
-        w.cl,
-        w.sf,
-        w.angle_deg
-    );
+    check(&m, "eta 0.1 k 36", 1e-4, 0.01);
 }

@@ -2,12 +2,20 @@
 //! (MODEL.md §6).
 //!
 //! Quadrature: a plain "stalled or not" sum over stations resonates with the bump period, so
-//! each stall boundary is located inside its cell. Per station j the quantity
-//! d(θ) = |α| − α_st(θ) is interpolated linearly between cell centres; each half-cell is
-//! stalled over the fraction of it where d > 0. With the cell-edge value
-//! m = (α_st,j + α_st,j±1)/2, the stalled fraction of a half-cell is piecewise linear in
-//! |α| between α_st,j and m, so C_L(α) is continuous and piecewise quadratic, the stall
-//! fraction continuous, piecewise linear and non-decreasing in |α|.
+//! each stall boundary is located inside its cell. Over the cell of station j (cell-centred,
+//! x ∈ [−½, ½] in cell widths) α_st(θ) is reconstructed as the quadratic q_j(x) through the
+//! stall angles of the station and its two neighbours (at a free end or at the fold the
+//! missing neighbour is the station itself, which at the fold is the mirror image); the
+//! cell is stalled over the part where q_j(x) < |α|, computed exactly (a quadratic's
+//! roots). The stalled fraction f_j(|α|) is continuous and non-decreasing; C_L is continuous
+//! and smooth between breakpoints (the values of q_j at the cell edges and at its extremum).
+//!
+//! Choice (MODEL.md §6 says "e.g. linear interpolation"): linear interpolation of α − α_st
+//! between centres cuts every crest and trough of α_st(θ) at the centre values, and near
+//! those the stalled width goes like √(|α| − α_extremum): the default M = 864 then errs by
+//! 4.9e-3 in stall fraction against a 16× finer run at the worst angle. The quadratic
+//! reconstruction errs by 5e-5 there (tests/model_convergence.rs), at the same cost per
+//! station.
 //!
 //! L = ρU² Σ_j [(1 − f_j) π(c + (4/(3√3))t) α_e + f_j ½ c C_l,post sign α] dy,
 //! C_L = L/(½ρU²A), stall fraction = Σ f_j c dy / A. Downwash is not recomputed after
@@ -16,45 +24,107 @@
 use super::wing::Station;
 use super::StallSummary;
 
-/// A station's stall angle and its two cell-edge values, rad.
+/// A station's stall angle and those of its two neighbours, rad: the data of the quadratic
+/// reconstruction of α_st(θ) over the station's cell.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Edges {
+pub struct Cell {
+    /// α_st at the station (the cell centre, x = 0).
     pub alpha_st: f64,
+    /// α_st at the left neighbour's centre (x = −1).
     pub left: f64,
+    /// α_st at the right neighbour's centre (x = +1).
     pub right: f64,
 }
 
-/// Edge values from per-station stall angles (at a free end the neighbour is the station
-/// itself; with the fold the mirror neighbour of the last station is itself too).
-pub fn edges_from(alpha_st: &[f64]) -> Vec<Edges> {
+impl Cell {
+    /// q(x) = c x² + b x + a0 (x in cell widths from the centre): (c, b, a0).
+    #[inline(always)]
+    pub fn coefficients(&self) -> (f64, f64, f64) {
+        (
+            0.5 * (self.right - 2.0 * self.alpha_st + self.left),
+            0.5 * (self.right - self.left),
+            self.alpha_st,
+        )
+    }
+
+    /// The reconstruction at x ∈ [−½, ½].
+    #[inline(always)]
+    pub fn q(&self, x: f64) -> f64 {
+        let (c, b, a0) = self.coefficients();
+        (c * x + b) * x + a0
+    }
+
+    /// Where the extremum of q lies, clamped into the cell (an edge when q is monotone there).
+    #[inline]
+    pub fn extremum_x(&self) -> f64 {
+        let (c, b, _) = self.coefficients();
+        if c != 0.0 {
+            (-b / (2.0 * c)).clamp(-0.5, 0.5)
+        } else {
+            -0.5
+        }
+    }
+
+    /// The three breakpoint values of the cell's stalled fraction: q at the extremum (clamped
+    /// into the cell), at the left edge and at the right edge.
+    #[inline]
+    pub fn breakpoints(&self) -> [f64; 3] {
+        [self.q(self.extremum_x()), self.q(-0.5), self.q(0.5)]
+    }
+
+    /// min and max of q over the cell: attached for |α| ≤ min, stalled for |α| ≥ max.
+    #[inline]
+    pub fn range(&self) -> (f64, f64) {
+        let [e, l, r] = self.breakpoints();
+        (e.min(l).min(r), e.max(l).max(r))
+    }
+
+    /// Stalled fraction of the cell at |α| = `a` (the measure of q < a over the cell) and
+    /// its derivative in a.
+    #[inline(always)]
+    pub fn fraction(&self, a: f64) -> (f64, f64) {
+        let (c, b, a0) = self.coefficients();
+        let k = a0 - a; // q(x) − a = c x² + b x + k
+        if c == 0.0 {
+            if b == 0.0 {
+                return (if k < 0.0 { 1.0 } else { 0.0 }, 0.0);
+            }
+            let r = -k / b;
+            let inside = r > -0.5 && r < 0.5;
+            let f = if b > 0.0 { r + 0.5 } else { 0.5 - r };
+            return (f.clamp(0.0, 1.0), if inside { 1.0 / b.abs() } else { 0.0 });
+        }
+        let d = b * b - 4.0 * c * k;
+        if d <= 0.0 {
+            // q − a keeps the sign of c over the whole line
+            return (if c > 0.0 { 0.0 } else { 1.0 }, 0.0);
+        }
+        let s = d.sqrt();
+        // the two roots without cancellation; |q'| = √d at both
+        let qq = -0.5 * (b + s.copysign(b));
+        let (x1, x2) = (qq / c, k / qq);
+        let (r1, r2) = if x1 <= x2 { (x1, x2) } else { (x2, x1) };
+        let overlap = (r2.min(0.5) - r1.max(-0.5)).max(0.0);
+        let inside = (r1 > -0.5 && r1 < 0.5) as u8 + (r2 > -0.5 && r2 < 0.5) as u8;
+        let f = if c > 0.0 { overlap } else { 1.0 - overlap };
+        (f.clamp(0.0, 1.0), f64::from(inside) / s)
+    }
+}
+
+/// Cells from per-station stall angles (at a free end the neighbour is the station itself;
+/// with the fold the mirror neighbour of the last station is itself too).
+pub fn cells_from(alpha_st: &[f64]) -> Vec<Cell> {
     let n = alpha_st.len();
     (0..n)
         .map(|j| {
             let a = alpha_st[j];
-            let l = if j > 0 { alpha_st[j - 1] } else { a };
-            let r = if j + 1 < n { alpha_st[j + 1] } else { a };
-            Edges {
+            Cell {
                 alpha_st: a,
-                left: 0.5 * (a + l),
-                right: 0.5 * (a + r),
+                left: if j > 0 { alpha_st[j - 1] } else { a },
+                right: if j + 1 < n { alpha_st[j + 1] } else { a },
             }
         })
         .collect()
-}
-
-/// Stalled fraction of a half-cell and its derivative in |α|.
-#[inline(always)]
-fn half(a: f64, centre: f64, edge: f64) -> (f64, f64) {
-    let c = a - centre;
-    let e = a - edge;
-    if c > 0.0 && e > 0.0 {
-        (1.0, 0.0)
-    } else if c <= 0.0 && e <= 0.0 {
-        (0.0, 0.0)
-    } else {
-        let delta = (edge - centre).abs();
-        (if c > 0.0 { c } else { e } / delta, 1.0 / delta)
-    }
 }
 
 /// Raw sums of one evaluation: C_L, stall fraction, dC_L/dα.
@@ -74,13 +144,10 @@ pub struct Accumulator {
 }
 
 impl Accumulator {
-    /// Adds station `st` with stall data `e` at |α| = `a`, sign `sgn`.
+    /// Adds station `st` with cell data `e` at |α| = `a`, sign `sgn`.
     #[inline(always)]
-    pub fn add(&mut self, st: &Station, e: &Edges, a: f64, sgn: f64) {
-        let (fl, dl) = half(a, e.alpha_st, e.left);
-        let (fr, dr) = half(a, e.alpha_st, e.right);
-        let f = 0.5 * (fl + fr);
-        let df = 0.5 * (dl + dr);
+    pub fn add(&mut self, st: &Station, e: &Cell, a: f64, sgn: f64) {
+        let (f, df) = e.fraction(a);
         self.lift += (1.0 - f) * st.attached * a * sgn + f * st.stalled * sgn;
         self.area += f * st.area;
         self.slope += (1.0 - f) * st.attached - df * (st.attached * a - st.stalled);
@@ -115,12 +182,12 @@ impl Accumulator {
     }
 }
 
-/// C_L, stall fraction and slope at α from explicit per-station edges.
-pub fn sums(stations: &[Station], edges: &[Edges], planform_area: f64, alpha: f64) -> Sums {
+/// C_L, stall fraction and slope at α from explicit per-station cells.
+pub fn sums(stations: &[Station], cells: &[Cell], planform_area: f64, alpha: f64) -> Sums {
     let a = alpha.abs();
     let sgn = if alpha < 0.0 { -1.0 } else { 1.0 };
     let mut acc = Accumulator::default();
-    for (st, e) in stations.iter().zip(edges) {
+    for (st, e) in stations.iter().zip(cells) {
         acc.add(st, e, a, sgn);
     }
     acc.finish(planform_area)
@@ -131,8 +198,8 @@ const TOP: f64 = super::stall::NEVER;
 
 /// α_onset and α_full: where the (non-decreasing) stall fraction first reaches `onset` and
 /// `full`, by bisection to 1e-16 rad; [`TOP`] where it never does.
-pub fn levels(stations: &[Station], edges: &[Edges], planform_area: f64, onset: f64, full: f64) -> (f64, f64) {
-    let sf = |a: f64| sums(stations, edges, planform_area, a).stall_fraction;
+pub fn levels(stations: &[Station], cells: &[Cell], planform_area: f64, onset: f64, full: f64) -> (f64, f64) {
+    let sf = |a: f64| sums(stations, cells, planform_area, a).stall_fraction;
     let level = |target: f64| -> f64 {
         if sf(TOP) < target {
             return TOP;
@@ -152,44 +219,65 @@ pub fn levels(stations: &[Station], edges: &[Edges], planform_area: f64, onset: 
 }
 
 /// Where on the curve a maximum of C_L sits, by the identity of the breakpoints that make
-/// it: a breakpoint is (station index, 0 = centre α_st / 1 = left edge / 2 = right edge).
-/// Identities, unlike positions, can be followed from one speed to the next.
+/// it: a breakpoint is (station index, 0 = extremum of the cell's reconstruction / 1 = left
+/// edge / 2 = right edge). Identities, unlike positions, can be followed from one speed to
+/// the next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum MaxAt {
     /// α = 0.
     Zero,
     /// At a breakpoint.
     Breakpoint(u32),
-    /// At the vertex of the quadratic piece between two breakpoints.
+    /// At a stationary point of C_L between two neighbouring breakpoints.
     Vertex(u32, u32),
 }
 
-fn breakpoint_value(edges: &[Edges], id: u32) -> f64 {
-    let e = &edges[(id / 3) as usize];
-    match id % 3 {
-        0 => e.alpha_st,
-        1 => e.left,
-        _ => e.right,
-    }
+fn breakpoint_value(cells: &[Cell], id: u32) -> f64 {
+    cells[(id / 3) as usize].breakpoints()[(id % 3) as usize]
 }
 
-/// The position and value of the candidate maximum `at` on the curve given by `edges`
+/// A maximum of the smooth piece of C_L strictly inside (x0, x1), from the sign change of
+/// its slope (bisection, 60 steps); `slope` is dC_L/d|α| on the piece.
+fn interior_max(x0: f64, x1: f64, slope: impl Fn(f64) -> f64) -> Option<f64> {
+    let w = x1 - x0;
+    if w <= 0.0 {
+        return None;
+    }
+    // just inside the ends: at an extremum breakpoint the slope is infinite
+    let (mut lo, mut hi) = (x0 + 1e-9 * w, x1 - 1e-9 * w);
+    if !(slope(lo) > 0.0 && slope(hi) < 0.0) {
+        return None;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if slope(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// The position and value of the candidate maximum `at` on the curve given by `cells`
 /// (a point of the curve itself, so never above its true maximum).
-pub fn candidate_value(stations: &[Station], edges: &[Edges], planform_area: f64, at: MaxAt) -> (f64, f64) {
-    let cl = |a: f64| sums(stations, edges, planform_area, a).lift_coefficient;
+pub fn candidate_value(stations: &[Station], cells: &[Cell], planform_area: f64, at: MaxAt) -> (f64, f64) {
+    let cl = |a: f64| sums(stations, cells, planform_area, a).lift_coefficient;
     match at {
         MaxAt::Zero => (0.0, cl(0.0)),
         MaxAt::Breakpoint(id) => {
-            let x = breakpoint_value(edges, id).clamp(0.0, TOP);
+            let x = breakpoint_value(cells, id).clamp(0.0, TOP);
             (x, cl(x))
         }
         MaxAt::Vertex(i0, i1) => {
-            let x0 = breakpoint_value(edges, i0).clamp(0.0, TOP);
-            let x1 = breakpoint_value(edges, i1).clamp(0.0, TOP);
+            let x0 = breakpoint_value(cells, i0).clamp(0.0, TOP);
+            let x1 = breakpoint_value(cells, i1).clamp(0.0, TOP);
             let (x0, x1) = if x0 <= x1 { (x0, x1) } else { (x1, x0) };
             let (c0, c1) = (cl(x0), cl(x1));
             let mut best = if c0 >= c1 { (x0, c0) } else { (x1, c1) };
-            if let Some((xv, cv)) = vertex(x0, x1, c0, cl(0.5 * (x0 + x1)), c1, cl) {
+            let slope = |a: f64| sums(stations, cells, planform_area, a).lift_slope;
+            if let Some(xv) = interior_max(x0, x1, slope) {
+                let cv = cl(xv);
                 if cv > best.1 {
                     best = (xv, cv);
                 }
@@ -199,92 +287,108 @@ pub fn candidate_value(stations: &[Station], edges: &[Edges], planform_area: f64
     }
 }
 
-/// The vertex of the quadratic through (x0, c0), (xm, cm), (x1, c1), xm the midpoint, if
-/// it is a maximum strictly inside; evaluated on the curve.
-fn vertex(x0: f64, x1: f64, c0: f64, cm: f64, c1: f64, cl: impl Fn(f64) -> f64) -> Option<(f64, f64)> {
-    let h = 0.5 * (x1 - x0);
-    let curv = c0 - 2.0 * cm + c1;
-    if curv < 0.0 && h > 0.0 {
-        let t = 0.5 * (c0 - c1) / curv; // vertex offset from the midpoint in units of h
-        if t.abs() < 1.0 {
-            let xv = 0.5 * (x0 + x1) + t * h;
-            return Some((xv, cl(xv)));
-        }
-    }
-    None
+/// The best point and every point within [`NEAR_MAX`] of it, the best first.
+fn near_list(seen: Vec<(f64, MaxAt)>, best: (f64, f64, MaxAt)) -> Vec<MaxAt> {
+    let mut near: Vec<MaxAt> = seen
+        .into_iter()
+        .filter(|(c, _)| *c >= best.1 - NEAR_MAX)
+        .map(|(_, at)| at)
+        .collect();
+    near.retain(|a| *a != best.2);
+    near.insert(0, best.2);
+    near
 }
 
-/// The derived angles of the curve given by `edges`: α_onset and α_full by bisection on the
-/// (monotone) stall fraction, α_CLmax exactly, as the best vertex or breakpoint of the
-/// piecewise-quadratic C_L(α) found by a sweep over the sorted breakpoints (O(M log M));
-/// with the identity of that maximum and of every point within [`NEAR_MAX`] of it.
+/// The derived angles of the curve given by `cells`: α_onset and α_full by bisection on the
+/// (monotone) stall fraction, α_CLmax as the best breakpoint or interior stationary point
+/// of C_L(α), found by a sweep over the sorted breakpoints that keeps the sums of the
+/// attached and the stalled cells and evaluates only the cells in transition
+/// (O(M log M + breakpoints × cells in transition)); with the identity of that maximum and
+/// of every point within [`NEAR_MAX`] of it.
 pub fn summarize(
     stations: &[Station],
-    edges: &[Edges],
+    cells: &[Cell],
     planform_area: f64,
     onset: f64,
     full: f64,
 ) -> (StallSummary, Vec<MaxAt>) {
-    let (alpha_onset, alpha_full) = levels(stations, edges, planform_area, onset, full);
-    // Each half-cell h of station j stalls over [lo_h, hi_h] (its centre and edge values),
-    // its fraction rising linearly: f_h = (a − lo)/Δ. With A/2·C_L(a) =
-    // Σ att·a − Σ_h ½ f_h (att·a − P), the sum over transitioning halves is a quadratic in a
-    // and over stalled halves a linear function: the sweep keeps their coefficients.
+    let (alpha_onset, alpha_full) = levels(stations, cells, planform_area, onset, full);
+    #[derive(Clone, Copy)]
+    enum Kind {
+        Enter,
+        Leave,
+        Kink,
+        Step,
+    }
     struct Ev {
         x: f64,
         id: u32,
-        kind: u8, // 0: a transition starts, 1: it ends, 2: a zero-width step
+        kind: Kind,
         j: u32,
-        delta: f64,
-        lo: f64,
     }
-    let mut ev: Vec<Ev> = Vec::with_capacity(4 * edges.len());
-    let mut s_att = 0.0;
-    for (j, (st, e)) in stations.iter().zip(edges).enumerate() {
-        s_att += st.attached;
-        for (k, edge) in [(1u32, e.left), (2, e.right)] {
-            let (c_id, e_id) = (3 * j as u32, 3 * j as u32 + k);
-            let (lo, lo_id, hi, hi_id) = if e.alpha_st <= edge {
-                (e.alpha_st, c_id, edge, e_id)
-            } else {
-                (edge, e_id, e.alpha_st, c_id)
-            };
-            let delta = hi - lo;
-            if delta > 0.0 {
+    let mut ev: Vec<Ev> = Vec::with_capacity(3 * cells.len());
+    let mut a_att = 0.0; // Σ attached weights of the cells not yet in transition
+    for (j, (st, e)) in stations.iter().zip(cells).enumerate() {
+        a_att += st.attached;
+        let b = e.breakpoints();
+        let id = |k: usize| 3 * j as u32 + k as u32;
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&p, &q| b[p].total_cmp(&b[q]).then(p.cmp(&q)));
+        let (lo, mid, hi) = (order[0], order[1], order[2]);
+        let j = j as u32;
+        if b[hi] > b[lo] {
+            ev.push(Ev {
+                x: b[lo],
+                id: id(lo),
+                kind: Kind::Enter,
+                j,
+            });
+            if b[mid] > b[lo] && b[mid] < b[hi] {
                 ev.push(Ev {
-                    x: lo,
-                    id: lo_id,
-                    kind: 0,
-                    j: j as u32,
-                    delta,
-                    lo,
-                });
-                ev.push(Ev {
-                    x: hi,
-                    id: hi_id,
-                    kind: 1,
-                    j: j as u32,
-                    delta,
-                    lo,
-                });
-            } else {
-                ev.push(Ev {
-                    x: lo,
-                    id: lo_id,
-                    kind: 2,
-                    j: j as u32,
-                    delta,
-                    lo,
+                    x: b[mid],
+                    id: id(mid),
+                    kind: Kind::Kink,
+                    j,
                 });
             }
+            ev.push(Ev {
+                x: b[hi],
+                id: id(hi),
+                kind: Kind::Leave,
+                j,
+            });
+        } else {
+            ev.push(Ev {
+                x: b[lo],
+                id: id(lo),
+                kind: Kind::Step,
+                j,
+            });
         }
     }
     ev.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.id.cmp(&b.id)));
     let scale = 2.0 / planform_area;
-    // A/2·C_L(a) = −q2 a² + (s_att − q1 − l1) a − (q0 + l0)
-    let (mut q2, mut q1, mut q0, mut l1, mut l0) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let value =
-        |a: f64, q2: f64, q1: f64, q0: f64, l1: f64, l0: f64| scale * (-q2 * a * a + (s_att - q1 - l1) * a - (q0 + l0));
+    let mut p_st = 0.0; // Σ stalled weights of the stalled cells
+    let mut active: Vec<u32> = Vec::new();
+    let mut slot = vec![u32::MAX; cells.len()];
+    let value = |a: f64, a_att: f64, p_st: f64, active: &[u32]| {
+        let mut v = a_att * a + p_st;
+        for &j in active {
+            let (st, e) = (&stations[j as usize], &cells[j as usize]);
+            let f = e.fraction(a).0;
+            v += (1.0 - f) * st.attached * a + f * st.stalled;
+        }
+        scale * v
+    };
+    let slope = |a: f64, a_att: f64, active: &[u32]| {
+        let mut d = a_att;
+        for &j in active {
+            let (st, e) = (&stations[j as usize], &cells[j as usize]);
+            let (f, df) = e.fraction(a);
+            d += (1.0 - f) * st.attached - df * (st.attached * a - st.stalled);
+        }
+        scale * d
+    };
     let mut best = (0.0, 0.0, MaxAt::Zero);
     let mut seen: Vec<(f64, MaxAt)> = vec![(0.0, MaxAt::Zero)];
     let mut prev: Option<(f64, u32)> = None;
@@ -294,63 +398,54 @@ pub fn summarize(
         if x >= TOP {
             break;
         }
-        // the interval (prev, x) with the current coefficients: interior vertex?
+        // the smooth piece (prev, x) with the current cells in transition: interior maximum?
         if let Some((x0, id0)) = prev {
-            if q2 > 0.0 {
-                let xv = (s_att - q1 - l1) / (2.0 * q2);
-                if xv > x0 && xv < x {
-                    let cv = value(xv, q2, q1, q0, l1, l0);
-                    seen.push((cv, MaxAt::Vertex(id0, ev[i].id)));
-                    if cv > best.1 {
-                        best = (xv, cv, MaxAt::Vertex(id0, ev[i].id));
-                    }
+            if let Some(xv) = interior_max(x0, x, |a| slope(a, a_att, &active)) {
+                let cv = value(xv, a_att, p_st, &active);
+                let at = MaxAt::Vertex(id0, ev[i].id);
+                seen.push((cv, at));
+                if cv > best.1 {
+                    best = (xv, cv, at);
                 }
             }
         }
-        // the value at the breakpoint (continuous)
-        let cx = value(x, q2, q1, q0, l1, l0);
+        // the value at the breakpoint (C_L is continuous)
+        let cx = value(x, a_att, p_st, &active);
         if x > 0.0 {
             seen.push((cx, MaxAt::Breakpoint(ev[i].id)));
             if cx > best.1 {
                 best = (x, cx, MaxAt::Breakpoint(ev[i].id));
             }
         }
-        // apply every event at x
         let first_id = ev[i].id;
         while i < ev.len() && ev[i].x.to_bits() == x.to_bits() {
             let e = &ev[i];
             let st = &stations[e.j as usize];
-            let (att, p) = (st.attached, st.stalled);
-            let w = 0.5 / if e.delta > 0.0 { e.delta } else { 1.0 };
             match e.kind {
-                0 => {
-                    q2 += w * att;
-                    q1 -= w * (p + att * e.lo);
-                    q0 += w * p * e.lo;
+                Kind::Enter => {
+                    a_att -= st.attached;
+                    slot[e.j as usize] = active.len() as u32;
+                    active.push(e.j);
                 }
-                1 => {
-                    q2 -= w * att;
-                    q1 += w * (p + att * e.lo);
-                    q0 -= w * p * e.lo;
-                    l1 += 0.5 * att;
-                    l0 -= 0.5 * p;
+                Kind::Leave => {
+                    let s = slot[e.j as usize] as usize;
+                    active.swap_remove(s);
+                    if s < active.len() {
+                        slot[active[s] as usize] = s as u32;
+                    }
+                    p_st += st.stalled;
                 }
-                _ => {
-                    l1 += 0.5 * att;
-                    l0 -= 0.5 * p;
+                Kind::Kink => {}
+                Kind::Step => {
+                    a_att -= st.attached;
+                    p_st += st.stalled;
                 }
             }
             i += 1;
         }
         prev = Some((x, first_id));
     }
-    let mut near: Vec<MaxAt> = seen
-        .into_iter()
-        .filter(|(c, _)| *c >= best.1 - NEAR_MAX)
-        .map(|(_, at)| at)
-        .collect();
-    near.retain(|a| *a != best.2);
-    near.insert(0, best.2);
+    let near = near_list(seen, best);
     (
         StallSummary {
             alpha_onset,
@@ -362,61 +457,51 @@ pub fn summarize(
     )
 }
 
-/// The same as [`summarize`] by brute force: every breakpoint and quadratic vertex evaluated
-/// with a full sum over the stations (O(M²)). The reference for the sweep in tests.
+/// The same as [`summarize`] by brute force: every breakpoint and every piece between two
+/// neighbouring breakpoints evaluated with a full sum over the stations (O(M²)). The
+/// reference for the sweep in tests.
 pub fn summarize_brute_force(
     stations: &[Station],
-    edges: &[Edges],
+    cells: &[Cell],
     planform_area: f64,
     onset: f64,
     full: f64,
 ) -> (StallSummary, Vec<MaxAt>) {
-    let (alpha_onset, alpha_full) = levels(stations, edges, planform_area, onset, full);
-    // breakpoints of the piecewise-linear fractions, with their identities
-    let mut bp: Vec<(f64, u32)> = Vec::with_capacity(3 * edges.len());
-    for (j, e) in edges.iter().enumerate() {
-        for (k, v) in [e.alpha_st, e.left, e.right].into_iter().enumerate() {
+    let (alpha_onset, alpha_full) = levels(stations, cells, planform_area, onset, full);
+    let mut bp: Vec<(f64, u32)> = Vec::with_capacity(3 * cells.len());
+    for (j, e) in cells.iter().enumerate() {
+        for (k, v) in e.breakpoints().into_iter().enumerate() {
             if v > 0.0 && v < TOP {
                 bp.push((v, 3 * j as u32 + k as u32));
             }
         }
     }
     bp.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    bp.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-15);
-    let cl = |a: f64| sums(stations, edges, planform_area, a).lift_coefficient;
+    bp.dedup_by(|a, b| a.0.to_bits() == b.0.to_bits());
+    let cl = |a: f64| sums(stations, cells, planform_area, a).lift_coefficient;
+    let slope = |a: f64| sums(stations, cells, planform_area, a).lift_slope;
     let mut best = (0.0, cl(0.0), MaxAt::Zero);
     let mut seen: Vec<(f64, MaxAt)> = vec![(best.1, MaxAt::Zero)];
-    let mut prev: Option<(f64, u32, f64)> = None; // (x, id, C_L)
+    let mut prev: Option<(f64, u32)> = None;
     for &(x1, id1) in &bp {
         let c1 = cl(x1);
         seen.push((c1, MaxAt::Breakpoint(id1)));
         if c1 > best.1 {
             best = (x1, c1, MaxAt::Breakpoint(id1));
         }
-        let (x0, c0) = match prev {
-            Some((x, _, c)) => (x, c),
-            None => (0.0, cl(0.0)),
-        };
-        if let Some((xv, cv)) = vertex(x0, x1, c0, cl(0.5 * (x0 + x1)), c1, cl) {
-            let at = match prev {
-                Some((_, id0, _)) => MaxAt::Vertex(id0, id1),
-                None => MaxAt::Breakpoint(id1),
-            };
-            seen.push((cv, at));
-            if cv > best.1 {
-                best = (xv, cv, at);
+        if let Some((x0, id0)) = prev {
+            if let Some(xv) = interior_max(x0, x1, slope) {
+                let cv = cl(xv);
+                let at = MaxAt::Vertex(id0, id1);
+                seen.push((cv, at));
+                if cv > best.1 {
+                    best = (xv, cv, at);
+                }
             }
         }
-        prev = Some((x1, id1, c1));
+        prev = Some((x1, id1));
     }
-    // every point within NEAR_MAX of the maximum: one of them is the maximum at nearby speeds
-    let mut near: Vec<MaxAt> = seen
-        .into_iter()
-        .filter(|(c, _)| *c >= best.1 - NEAR_MAX)
-        .map(|(_, at)| at)
-        .collect();
-    near.retain(|a| *a != best.2);
-    near.insert(0, best.2);
+    let near = near_list(seen, best);
     (
         StallSummary {
             alpha_onset,
@@ -438,13 +523,105 @@ mod tests {
     use super::*;
     use crate::model::{Model, ModelParams};
 
+    /// The measure of q < a over the cell by sampling, for the closed form.
+    fn sampled(e: &Cell, a: f64) -> f64 {
+        let n = 200_000;
+        (0..n).filter(|&i| e.q(-0.5 + (i as f64 + 0.5) / n as f64) < a).count() as f64 / n as f64
+    }
+
+    #[test]
+    fn cell_fraction_is_the_measure_of_the_sublevel_set() {
+        // crests, troughs, monotone and flat cells, extremum inside and outside
+        let cells = [
+            Cell {
+                alpha_st: 0.30,
+                left: 0.29,
+                right: 0.295,
+            },
+            Cell {
+                alpha_st: 0.20,
+                left: 0.21,
+                right: 0.205,
+            },
+            Cell {
+                alpha_st: 0.25,
+                left: 0.24,
+                right: 0.26,
+            },
+            Cell {
+                alpha_st: 0.25,
+                left: 0.26,
+                right: 0.2400001,
+            },
+            Cell {
+                alpha_st: 0.25,
+                left: 0.20,
+                right: 0.31,
+            },
+            Cell {
+                alpha_st: 0.25,
+                left: 0.25,
+                right: 0.25,
+            },
+            Cell {
+                alpha_st: 0.25,
+                left: 0.25,
+                right: 0.26,
+            },
+        ];
+        for e in &cells {
+            let (lo, hi) = e.range();
+            assert_eq!(e.fraction(lo - 1e-9).0, 0.0, "{e:?}");
+            assert_eq!(e.fraction(hi + 1e-9).0, 1.0, "{e:?}");
+            let mut last = 0.0;
+            for i in 0..=400 {
+                let a = lo - 0.01 + (hi - lo + 0.02) * i as f64 / 400.0;
+                let (f, df) = e.fraction(a);
+                // sampling resolution 5e-6 of the cell
+                assert!(
+                    (f - sampled(e, a)).abs() < 2e-5,
+                    "{e:?} at {a}: {f} vs {}",
+                    sampled(e, a)
+                );
+                assert!(f >= last, "not monotone: {e:?} at {a}");
+                last = f;
+                // the derivative against a central difference where the fraction is smooth
+                let h = 1e-7 * (hi - lo).max(1e-9);
+                if a - h > lo && a + h < hi && e.breakpoints().iter().all(|b| (a - b).abs() > 1e3 * h) {
+                    let fd = (e.fraction(a + h).0 - e.fraction(a - h).0) / (2.0 * h);
+                    assert!(
+                        (df - fd).abs() <= 1e-5 * fd.abs().max(1.0),
+                        "{e:?} at {a}: {df} vs {fd}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn quadratic_reconstruction_is_exact_for_a_quadratic_profile() {
+        // α_st(x) = 0.3 − 0.01 (x − 0.2)² sampled at −1, 0, 1: the stalled width at level a
+        // is the cell minus the interval where the parabola is above a
+        let p = |x: f64| 0.3 - 0.01 * (x - 0.2) * (x - 0.2);
+        let e = Cell {
+            alpha_st: p(0.0),
+            left: p(-1.0),
+            right: p(1.0),
+        };
+        for a in [0.2996, 0.2999, 0.29999, 0.299999] {
+            let half = ((0.3 - a) / 0.01f64).sqrt();
+            let attached = (0.2 + half).min(0.5) - (0.2 - half).max(-0.5);
+            assert!((e.fraction(a).0 - (1.0 - attached)).abs() < 1e-12, "at {a}");
+        }
+    }
+
     #[test]
     fn sweep_summary_equals_brute_force() {
         for (eta, k, u) in [(0.06, 36, 2.6), (0.1, 36, 0.7), (0.12, 8, 6.0), (0.0, 1, 2.6)] {
             let mut p = ModelParams::default().with_bumps(eta, k);
             p.numerics.stations = 240;
             let m = Model::without_speed_table(&p, crate::model::Downwash::Full).unwrap();
-            let e = edges_from(&m.stall_angles(u).unwrap());
+            let e = cells_from(&m.stall_angles(u).unwrap());
             let (a, near) = summarize(m.stations(), &e, m.planform_area(), 0.01, 0.99);
             let (b, _) = summarize_brute_force(m.stations(), &e, m.planform_area(), 0.01, 0.99);
             assert!(

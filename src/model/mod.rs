@@ -5,6 +5,7 @@
 //! (flow speed, angle of attack) query in about a microsecond, and [`Model::curve`] gives
 //! the whole lift curve at one speed.
 
+pub mod breaks;
 pub mod error;
 pub mod joukowski;
 pub mod lift;
@@ -117,9 +118,9 @@ pub struct Curve {
 }
 
 /// Number of speed-table nodes per unit of ln U (the table is uniform in ln U between the
-/// speed floor and `numerics.max_speed`): 7 per unit, 43 nodes for 0.05…20 m/s. With it the
-/// default humpback geometry meets 1e-4 / 0.01° against the direct path at U ≥ 0.4 m/s
-/// (tests/model_fast_path.rs); 4.5 per unit did not (1.3e-4).
+/// speed floor and `numerics.max_speed`): 7 per unit, 43 nodes for 0.05…20 m/s. With it
+/// (and the breaks of breaks.rs) the per-cycle path meets 1e-4 / 0.01° against the direct
+/// path over the whole range (tests/model_fast_path.rs); 4.5 per unit did not (1.3e-4).
 pub const TABLE_NODES_PER_LN: f64 = 7.0;
 
 /// A built model: the geometry-only work done, ready for per-cycle queries.
@@ -128,7 +129,8 @@ pub const TABLE_NODES_PER_LN: f64 = 7.0;
 /// Joukowski sections are set up, and a table of per-station stall angles (and the derived
 /// angles) is computed at speeds uniform in ln U from the speed floor to
 /// `numerics.max_speed`. [`Model::evaluate`] interpolates that table (4-point Lagrange in
-/// ln U) and sums the stations: no separation search at query time.
+/// ln U; one-sided around the breaks of a station's α_st in speed located at build time,
+/// see [`breaks`]) and sums the stations: no separation search at query time.
 /// [`Model::evaluate_direct`] does a fresh separation search at every station instead; the
 /// two agree within 1e-4 in C_L and stall fraction and 0.01° in the derived angles.
 #[derive(Debug, Clone)]
@@ -199,8 +201,8 @@ struct SpeedTable {
     ln_lo: f64,
     step: f64,
     nodes: usize,
-    /// Edges per station per node: index j * nodes + m.
-    edges: Vec<lift::Edges>,
+    /// Cells (stall angles of each station and its neighbours) per station per node: index j * nodes + m.
+    edges: Vec<lift::Cell>,
     /// Per stencil start and station (index base * n_st + j): bounds (lo, hi) of the
     /// interpolated α_st and edges over that stencil. |α| ≤ lo: the station is attached,
     /// |α| ≥ hi: stalled, without interpolating.
@@ -222,10 +224,25 @@ struct SpeedTable {
     sub_candidates: Vec<(f64, f64)>,
     sub_stencil_candidates: Vec<Vec<u32>>,
     n_candidates: usize,
+    /// Stations whose α_st breaks in speed near an interval (breaks.rs): per interval and
+    /// station (index i * n_st + j) an index into `overrides`, or u32::MAX for the cubic.
+    n_st: usize,
+    over_index: Vec<u32>,
+    overrides: Vec<breaks::Override>,
+    /// Number of located breaks (diagnostics).
+    n_breaks: usize,
 }
 
 /// Sub-intervals of the derived-angle grid per speed-table interval.
 const SUB: usize = 8;
+
+/// Flag in a sub-stencil candidate entry: interpolate this candidate linearly.
+const LINEAR: u32 = 1 << 31;
+/// Largest third difference over a sub-stencil of a candidate's α (rad) and C_L for which
+/// its cubic interpolation is trusted: the cubic then departs from the chord through the
+/// middle nodes by at most ~6 % of these (6e-7 rad, 6e-8).
+const SMOOTH_ANGLE: f64 = 1e-5;
+const SMOOTH_CL: f64 = 1e-6;
 
 /// Width of the |α| bins of the per-cycle query, rad (0.25°).
 const BIN_WIDTH: f64 = 0.25 * std::f64::consts::PI / 180.0;
@@ -250,10 +267,58 @@ impl SpeedTable {
         lagrange4((u.ln() - self.ln_lo) / self.step, self.nodes)
     }
 
-    /// The same on the derived-angle grid.
+    /// The table interval holding `u` and the position in it, 0…1.
     #[inline]
-    fn sub_weights(&self, u: f64) -> (usize, [f64; 4]) {
-        lagrange4((u.ln() - self.ln_lo) / (self.step / SUB as f64), self.sub_nodes)
+    fn interval(&self, u: f64) -> (usize, f64) {
+        let x = (u.ln() - self.ln_lo) / self.step;
+        let i = (x.floor() as isize).clamp(0, self.nodes as isize - 2) as usize;
+        (i, x - i as f64)
+    }
+
+    /// The override of station `j` on interval `i`, if it has one.
+    #[inline]
+    fn override_of(&self, i: usize, j: usize) -> Option<&breaks::Override> {
+        match self.over_index[i * self.n_st + j] {
+            u32::MAX => None,
+            k => Some(&self.overrides[k as usize]),
+        }
+    }
+
+    /// The interpolated cell of station `j` at speed `u` (stencil `base`, weights `w`,
+    /// interval `i`, position `t`): the cubic in ln U, or a station's override where its
+    /// α_st breaks nearby.
+    #[inline]
+    fn cell(&self, j: usize, base: usize, w: &[f64; 4], i: usize, t: f64) -> lift::Cell {
+        let row = &self.edges[j * self.nodes + base..j * self.nodes + base + 4];
+        let mix = |f: fn(&lift::Cell) -> f64| {
+            // stall angles are >= 0: a cubic overshoot below 0 would stall a section at α = 0
+            (w[0] * f(&row[0]) + w[1] * f(&row[1]) + w[2] * f(&row[2]) + w[3] * f(&row[3])).max(0.0)
+        };
+        let jl = if j > 0 { j - 1 } else { j };
+        let jr = if j + 1 < self.n_st { j + 1 } else { j };
+        let field = |js: usize, f: fn(&lift::Cell) -> f64| match self.override_of(i, js) {
+            Some(o) => o.eval(t),
+            None => mix(f),
+        };
+        lift::Cell {
+            alpha_st: field(j, |x| x.alpha_st),
+            left: field(jl, |x| x.left),
+            right: field(jr, |x| x.right),
+        }
+    }
+
+    /// The same on the derived-angle grid, with the weights of plain linear interpolation
+    /// between the two nodes around `u` on the same stencil.
+    #[inline]
+    fn sub_weights(&self, u: f64) -> (usize, [f64; 4], [f64; 4]) {
+        let x = (u.ln() - self.ln_lo) / (self.step / SUB as f64);
+        let (base, w) = lagrange4(x, self.sub_nodes);
+        let i = (x.floor() as isize).clamp(base as isize, base as isize + 2) as usize;
+        let frac = (x - i as f64).clamp(0.0, 1.0);
+        let mut lin = [0.0; 4];
+        lin[i - base] = 1.0 - frac;
+        lin[i - base + 1] = frac;
+        (base, w, lin)
     }
 
     fn speed(&self, m: usize) -> f64 {
@@ -303,6 +368,10 @@ impl Model {
                 sub_candidates: Vec::new(),
                 sub_stencil_candidates: Vec::new(),
                 n_candidates: 0,
+                n_st: 0,
+                over_index: Vec::new(),
+                overrides: Vec::new(),
+                n_breaks: 0,
             },
             validity_per_alpha: 0.0,
         };
@@ -376,23 +445,24 @@ impl Model {
     /// Every search starts its bracket at α_e,cal, in the table as in the direct path, so
     /// that where x_s/c is not monotone in α_e both find the same root.
     fn stall_angles_at(&self, u: f64) -> Vec<f64> {
-        let nu = self.params.fluid.kinematic_viscosity;
-        self.map_stations(|j, st| {
-            let x_crit = match &self.fixed_x_crit {
-                Some(x) => x[j],
-                None => self.x_crit(st, u),
-            };
-            let g0 = self.alpha_e_cal;
-            let pr = stall::StallProblem {
-                section: &st.section,
-                chord: st.chord,
-                g: st.g,
-                x_crit,
-                speed: u,
-                nu,
-            };
-            stall::stall_angle(&pr, g0).alpha
-        })
+        self.map_stations(|j, st| self.station_stall_angle(j, st, u))
+    }
+
+    /// The stall angle of one station at speed `u` (a fresh separation search).
+    fn station_stall_angle(&self, j: usize, st: &wing::Station, u: f64) -> f64 {
+        let x_crit = match &self.fixed_x_crit {
+            Some(x) => x[j],
+            None => self.x_crit(st, u),
+        };
+        let pr = stall::StallProblem {
+            section: &st.section,
+            chord: st.chord,
+            g: st.g,
+            x_crit,
+            speed: u,
+            nu: self.params.fluid.kinematic_viscosity,
+        };
+        stall::stall_angle(&pr, self.alpha_e_cal).alpha
     }
 
     fn build_table(&self) -> SpeedTable {
@@ -401,29 +471,100 @@ impl Model {
         let nodes = (((hi - lo) * TABLE_NODES_PER_LN).ceil() as usize + 1).max(4);
         let step = (hi - lo) / (nodes - 1) as f64;
         let n_st = self.wing.stations.len();
-        let mut edges = vec![lift::Edges::default(); n_st * nodes];
+        let mut edges = vec![lift::Cell::default(); n_st * nodes];
+        // α_st per station per node: index j * nodes + m
+        let mut alpha = vec![0.0; n_st * nodes];
         for m in 0..nodes {
             let u = (lo + step * m as f64).exp();
-            let e = lift::edges_from(&self.stall_angles_at(u));
-            for (j, ej) in e.iter().enumerate() {
+            let a = self.stall_angles_at(u);
+            for (j, ej) in lift::cells_from(&a).iter().enumerate() {
                 edges[j * nodes + m] = *ej;
+                alpha[j * nodes + m] = a[j];
             }
         }
-        // per stencil and station: bounds of the interpolant. 4-point Lagrange weights at
-        // t in [0, 3] sum to 1 with negative parts of at most 0.07 each way, so the
-        // interpolant stays within [min − r/4, max + r/4], r = max − min.
+        // breaks in speed: suspects from the node values, located by fresh searches
+        let never = stall::NEVER;
+        let suspects: Vec<(usize, usize)> = (0..n_st)
+            .flat_map(|j| {
+                let a = &alpha[j * nodes..(j + 1) * nodes];
+                (0..nodes - 1)
+                    .filter(move |&m| breaks::suspect(a, m, never))
+                    .map(move |m| (j, m))
+            })
+            .collect();
+        let located = par_map(suspects.len(), |k| {
+            let (j, m) = suspects[k];
+            let st = &self.wing.stations[j];
+            breaks::locate(j, &alpha[j * nodes..(j + 1) * nodes], m, never, |t| {
+                self.station_stall_angle(j, st, (lo + step * (m as f64 + t)).exp())
+            })
+        });
+        let base_of = |i: usize| i.saturating_sub(1).min(nodes - 4);
+        let mut over_index = vec![u32::MAX; (nodes - 1) * n_st];
+        let mut overrides = Vec::new();
+        {
+            let mut by_station: Vec<Vec<breaks::Break>> = vec![Vec::new(); n_st];
+            for b in &located {
+                by_station[b.station].push(*b);
+            }
+            for (j, brk) in by_station.iter().enumerate() {
+                if brk.is_empty() {
+                    continue;
+                }
+                let a = &alpha[j * nodes..(j + 1) * nodes];
+                for i in 0..nodes - 1 {
+                    if let Some(o) = breaks::override_for(a, brk, i, base_of(i)) {
+                        over_index[i * n_st + j] = overrides.len() as u32;
+                        overrides.push(o);
+                    }
+                }
+            }
+        }
+        // per stencil and station: bounds of the interpolated cell's range. 4-point Lagrange
+        // weights at t in [0, 3] sum to 1 with negative parts of at most 0.07 each way, and
+        // the cell's q(x) is linear in its three values, so at every x the interpolated q
+        // stays within [min − r/4, max + r/4] of the nodes' q ranges, r = max − min. Where
+        // the interpolated values can be clamped at 0 (below), q is bounded instead through
+        // the box of its three values: its weights at |x| ≤ ½ have negative parts ≤ 1/8.
         let mut bounds = Vec::with_capacity((nodes - 3) * n_st);
         for base in 0..nodes - 3 {
             for j in 0..n_st {
                 let (mut mn, mut mx) = (f64::MAX, f64::MIN);
+                let (mut fmn, mut fmx) = (f64::MAX, f64::MIN);
                 for e in &edges[j * nodes + base..j * nodes + base + 4] {
+                    let (lo, hi) = e.range();
+                    mn = mn.min(lo);
+                    mx = mx.max(hi);
                     for v in [e.alpha_st, e.left, e.right] {
-                        mn = mn.min(v);
-                        mx = mx.max(v);
+                        fmn = fmn.min(v);
+                        fmx = fmx.max(v);
                     }
                 }
                 let r = 0.25 * (mx - mn) + 1e-12;
-                bounds.push((mn - r, mx + r));
+                let rf = 0.25 * (fmx - fmn) + 1e-12;
+                // overrides of this station or its neighbours on the intervals of this stencil
+                let jl = if j > 0 { j - 1 } else { j };
+                let jr = if j + 1 < n_st { j + 1 } else { j };
+                let mut ov: Option<(f64, f64)> = None;
+                for i in (0..nodes - 1).filter(|&i| base_of(i) == base) {
+                    for js in [jl, j, jr] {
+                        if let Some(&k) = over_index.get(i * n_st + js).filter(|&&k| k != u32::MAX) {
+                            let (a, b) = overrides[k as usize].range();
+                            ov = Some(ov.map_or((a, b), |(x, y)| (x.min(a), y.max(b))));
+                        }
+                    }
+                }
+                if fmn - rf > 0.0 && ov.is_none() {
+                    bounds.push((mn - r, mx + r));
+                } else {
+                    let (mut g_lo, mut g_hi) = ((fmn - rf).max(0.0), fmx + rf);
+                    if let Some((a, b)) = ov {
+                        g_lo = g_lo.min(a);
+                        g_hi = g_hi.max(b);
+                    }
+                    let m = 0.125 * (g_hi - g_lo) + 1e-12;
+                    bounds.push((g_lo - m, g_hi + m));
+                }
             }
         }
         let mut bins = Vec::with_capacity((nodes - 3) * BINS);
@@ -463,6 +604,10 @@ impl Model {
             sub_candidates: Vec::new(),
             sub_stencil_candidates: Vec::new(),
             n_candidates: 0,
+            n_st,
+            over_index,
+            overrides,
+            n_breaks: located.len(),
         };
         self.build_sub_table(&mut table);
         table
@@ -475,22 +620,11 @@ impl Model {
         let area = self.wing.area;
         let (onset, full) = (self.params.stall.onset_fraction, self.params.stall.full_fraction);
         let ns = t.sub_nodes;
-        let edges_at = |s: usize| -> Vec<lift::Edges> {
+        let edges_at = |s: usize| -> Vec<lift::Cell> {
             let u = (t.ln_lo + t.step / SUB as f64 * s as f64).exp();
             let (base, w) = t.weights(u);
-            (0..st.len())
-                .map(|j| {
-                    let row = &t.edges[j * t.nodes + base..j * t.nodes + base + 4];
-                    let mix = |f: fn(&lift::Edges) -> f64| {
-                        (w[0] * f(&row[0]) + w[1] * f(&row[1]) + w[2] * f(&row[2]) + w[3] * f(&row[3])).max(0.0)
-                    };
-                    lift::Edges {
-                        alpha_st: mix(|x| x.alpha_st),
-                        left: mix(|x| x.left),
-                        right: mix(|x| x.right),
-                    }
-                })
-                .collect()
+            let (i, tt) = t.interval(u);
+            (0..st.len()).map(|j| t.cell(j, base, &w, i, tt)).collect()
         };
         // 1. the exact summary of the per-cycle curve at every sub-node
         let per_node = par_map(ns, |s| {
@@ -547,13 +681,30 @@ impl Model {
             l.sort_unstable();
             l.dedup();
         }
+        // A candidate's identity can stand for a different point at the far end of its
+        // window (an extremum breakpoint flips to the other cell edge where the cell's
+        // reconstruction turns from convex to concave; a stationary point between two
+        // breakpoints vanishes): its values then jump inside the stencil and a cubic through
+        // them overshoots. Such a (stencil, candidate) is marked and interpolated linearly
+        // between the two sub-nodes around the query speed instead.
+        for (sb, l) in lists.iter_mut().enumerate() {
+            for c in l.iter_mut() {
+                let v = &cand[*c as usize * ns + sb..*c as usize * ns + sb + 4];
+                let d3 = |f: fn(&(f64, f64)) -> f64| (f(&v[3]) - 3.0 * f(&v[2]) + 3.0 * f(&v[1]) - f(&v[0])).abs();
+                let smooth =
+                    v.iter().all(|x| x.1 > f64::MIN) && d3(|x| x.0) <= SMOOTH_ANGLE && d3(|x| x.1) <= SMOOTH_CL;
+                if !smooth {
+                    *c |= LINEAR;
+                }
+            }
+        }
         t.sub_stencil_candidates = lists;
         t.sub_levels = per_node.into_iter().map(|(l, _)| l).collect();
         t.sub_candidates = cand;
         t.n_candidates = maxima.len();
     }
 
-    fn summary_of(&self, e: &[lift::Edges]) -> (StallSummary, Vec<lift::MaxAt>) {
+    fn summary_of(&self, e: &[lift::Cell]) -> (StallSummary, Vec<lift::MaxAt>) {
         lift::summarize(
             &self.wing.stations,
             e,
@@ -691,6 +842,7 @@ impl Model {
         let (u, flags) = self.stall_speed(flow_speed);
         let t = &self.table;
         let (base, w) = t.weights(u);
+        let (i, tt) = t.interval(u);
         let a = angle_of_attack.abs();
         let sgn = if angle_of_attack < 0.0 { -1.0 } else { 1.0 };
         let n_st = self.wing.stations.len();
@@ -710,27 +862,19 @@ impl Model {
                 acc.add_stalled(st, sgn);
                 continue;
             }
-            let row = &t.edges[j * t.nodes + base..j * t.nodes + base + 4];
-            // stall angles are >= 0: a cubic overshoot below 0 would stall a section at α = 0
-            let e = lift::Edges {
-                alpha_st: (w[0] * row[0].alpha_st
-                    + w[1] * row[1].alpha_st
-                    + w[2] * row[2].alpha_st
-                    + w[3] * row[3].alpha_st)
-                    .max(0.0),
-                left: (w[0] * row[0].left + w[1] * row[1].left + w[2] * row[2].left + w[3] * row[3].left).max(0.0),
-                right: (w[0] * row[0].right + w[1] * row[1].right + w[2] * row[2].right + w[3] * row[3].right).max(0.0),
-            };
+            let e = t.cell(j, base, &w, i, tt);
             acc.add(st, &e, a, sgn);
         }
-        let (sb, sw) = t.sub_weights(u);
+        let (sb, sw, lw) = t.sub_weights(u);
         let lv = &t.sub_levels[sb..sb + 4];
         let mut best = (0.0, f64::MIN);
-        for &c in &t.sub_stencil_candidates[sb] {
-            let v = &t.sub_candidates[c as usize * t.sub_nodes + sb..c as usize * t.sub_nodes + sb + 4];
-            let cl = sw[0] * v[0].1 + sw[1] * v[1].1 + sw[2] * v[2].1 + sw[3] * v[3].1;
+        for &entry in &t.sub_stencil_candidates[sb] {
+            let c = (entry & !LINEAR) as usize;
+            let w = if entry & LINEAR == 0 { &sw } else { &lw };
+            let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
+            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
             if cl > best.1 {
-                best = (sw[0] * v[0].0 + sw[1] * v[1].0 + sw[2] * v[2].0 + sw[3] * v[3].0, cl);
+                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
             }
         }
         let summary = StallSummary {
@@ -747,7 +891,7 @@ impl Model {
     pub fn evaluate_direct(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
         let (u, flags) = self.stall_speed(flow_speed);
-        let e = lift::edges_from(&self.stall_angles_at(u));
+        let e = lift::cells_from(&self.stall_angles_at(u));
         let s = lift::sums(&self.wing.stations, &e, self.wing.area, angle_of_attack);
         let (summary, _) = self.summary_of(&e);
         Ok(self.finish(flow_speed, angle_of_attack, s, summary, flags))
@@ -761,7 +905,7 @@ impl Model {
             check_query(flow_speed, a)?;
         }
         let (u, flags) = self.stall_speed(flow_speed);
-        let e = lift::edges_from(&self.stall_angles_at(u));
+        let e = lift::cells_from(&self.stall_angles_at(u));
         let (summary, _) = self.summary_of(&e);
         let q = 0.5 * self.params.fluid.density * flow_speed * flow_speed;
         let points = alphas
@@ -791,6 +935,12 @@ impl Model {
     /// Number of candidate maxima of C_L followed through the speed table.
     pub fn table_candidates(&self) -> usize {
         self.table.n_candidates
+    }
+
+    /// Number of breaks of per-station stall angles in speed located at build time, and of
+    /// the (interval, station) pairs interpolated one-sidedly because of them.
+    pub fn table_breaks(&self) -> (usize, usize) {
+        (self.table.n_breaks, self.table.overrides.len())
     }
 
     /// Sizes of the per-stencil candidate lists (diagnostics).
