@@ -300,7 +300,8 @@ fn near_list(seen: Vec<(f64, MaxAt)>, best: (f64, f64, MaxAt)) -> Vec<MaxAt> {
 }
 
 /// The derived angles of the curve given by `cells`: α_onset and α_full by bisection on the
-/// (monotone) stall fraction, α_CLmax as the best breakpoint or interior stationary point
+/// (monotone) stall fraction inside the piece where it reaches each level, α_CLmax as the
+/// best breakpoint or interior stationary point
 /// of C_L(α), found by a sweep over the sorted breakpoints that keeps the sums of the
 /// attached and the stalled cells and evaluates only the cells in transition
 /// (O(M log M + breakpoints × cells in transition)); with the identity of that maximum and
@@ -312,7 +313,6 @@ pub fn summarize(
     onset: f64,
     full: f64,
 ) -> (StallSummary, Vec<MaxAt>) {
-    let (alpha_onset, alpha_full) = levels(stations, cells, planform_area, onset, full);
     #[derive(Clone, Copy)]
     enum Kind {
         Enter,
@@ -389,6 +389,19 @@ pub fn summarize(
         }
         scale * d
     };
+    // stall fraction: Σ areas of the stalled cells plus the fractions of those in transition
+    let mut area_st = 0.0;
+    let stalled_fraction = |a: f64, area_st: f64, active: &[u32]| {
+        let mut s = area_st;
+        for &j in active {
+            s += cells[j as usize].fraction(a).0 * stations[j as usize].area;
+        }
+        (s / planform_area).clamp(0.0, 1.0)
+    };
+    // α_onset, α_full: the first |α| where the stall fraction reaches each level, by
+    // bisection inside the smooth piece where it does (TOP where it never does)
+    let mut found = [None::<f64>, None::<f64>];
+    let targets = [onset, full];
     let mut best = (0.0, 0.0, MaxAt::Zero);
     let mut seen: Vec<(f64, MaxAt)> = vec![(0.0, MaxAt::Zero)];
     let mut prev: Option<(f64, u32)> = None;
@@ -397,6 +410,22 @@ pub fn summarize(
         let x = ev[i].x;
         if x >= TOP {
             break;
+        }
+        if let Some((x0, _)) = prev {
+            for (slot, &target) in found.iter_mut().zip(&targets) {
+                if slot.is_none() && stalled_fraction(x, area_st, &active) >= target {
+                    let (mut lo, mut hi) = (x0, x);
+                    for _ in 0..64 {
+                        let mid = 0.5 * (lo + hi);
+                        if stalled_fraction(mid, area_st, &active) >= target {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    *slot = Some(hi);
+                }
+            }
         }
         // the smooth piece (prev, x) with the current cells in transition: interior maximum?
         if let Some((x0, id0)) = prev {
@@ -434,17 +463,26 @@ pub fn summarize(
                         slot[active[s] as usize] = s as u32;
                     }
                     p_st += st.stalled;
+                    area_st += st.area;
                 }
                 Kind::Kink => {}
                 Kind::Step => {
                     a_att -= st.attached;
                     p_st += st.stalled;
+                    area_st += st.area;
                 }
             }
             i += 1;
         }
+        // a step of the stall fraction at x reaches a level exactly there
+        for (slot, &target) in found.iter_mut().zip(&targets) {
+            if slot.is_none() && stalled_fraction(x, area_st, &active) >= target {
+                *slot = Some(x);
+            }
+        }
         prev = Some((x, first_id));
     }
+    let (alpha_onset, alpha_full) = (found[0].unwrap_or(TOP), found[1].unwrap_or(TOP));
     let near = near_list(seen, best);
     (
         StallSummary {
@@ -636,7 +674,7 @@ mod tests {
                 a.alpha_clmax,
                 b.alpha_clmax
             );
-            assert_eq!(a.alpha_onset, b.alpha_onset);
+            assert!((a.alpha_onset - b.alpha_onset).abs() < 1e-12 && (a.alpha_full - b.alpha_full).abs() < 1e-12);
             // the identity of the maximum gives back its place and value
             let (x, c) = candidate_value(m.stations(), &e, m.planform_area(), near[0]);
             assert!((x - a.alpha_clmax).abs() < 1e-9 && (c - a.cl_max).abs() < 1e-12);
