@@ -261,16 +261,15 @@ struct Bin {
 }
 
 impl SpeedTable {
-    /// Stencil start and the 4 Lagrange weights for speed `u` (inside the table).
+    /// The fractional node position of speed `u`: (ln u − ln u_0) / step.
     #[inline]
-    fn weights(&self, u: f64) -> (usize, [f64; 4]) {
-        lagrange4((u.ln() - self.ln_lo) / self.step, self.nodes)
+    fn pos(&self, u: f64) -> f64 {
+        (u.ln() - self.ln_lo) / self.step
     }
 
-    /// The table interval holding `u` and the position in it, 0…1.
+    /// The table interval holding node position `x` and the position in it, 0…1.
     #[inline]
-    fn interval(&self, u: f64) -> (usize, f64) {
-        let x = (u.ln() - self.ln_lo) / self.step;
+    fn interval(&self, x: f64) -> (usize, f64) {
         let i = (x.floor() as isize).clamp(0, self.nodes as isize - 2) as usize;
         (i, x - i as f64)
     }
@@ -307,11 +306,11 @@ impl SpeedTable {
         }
     }
 
-    /// The same on the derived-angle grid, with the weights of plain linear interpolation
-    /// between the two nodes around `u` on the same stencil.
+    /// The weights on the derived-angle grid at node position `x`, with the weights of plain
+    /// linear interpolation between the two sub-nodes around it on the same stencil.
     #[inline]
-    fn sub_weights(&self, u: f64) -> (usize, [f64; 4], [f64; 4]) {
-        let x = (u.ln() - self.ln_lo) / (self.step / SUB as f64);
+    fn sub_weights(&self, x: f64) -> (usize, [f64; 4], [f64; 4]) {
+        let x = x * SUB as f64;
         let (base, w) = lagrange4(x, self.sub_nodes);
         let i = (x.floor() as isize).clamp(base as isize, base as isize + 2) as usize;
         let frac = (x - i as f64).clamp(0.0, 1.0);
@@ -622,8 +621,9 @@ impl Model {
         let ns = t.sub_nodes;
         let edges_at = |s: usize| -> Vec<lift::Cell> {
             let u = (t.ln_lo + t.step / SUB as f64 * s as f64).exp();
-            let (base, w) = t.weights(u);
-            let (i, tt) = t.interval(u);
+            let x = t.pos(u);
+            let (base, w) = lagrange4(x, t.nodes);
+            let (i, tt) = t.interval(x);
             (0..st.len()).map(|j| t.cell(j, base, &w, i, tt)).collect()
         };
         // 1. the exact summary of the per-cycle curve at every sub-node
@@ -841,8 +841,9 @@ impl Model {
         }
         let (u, flags) = self.stall_speed(flow_speed);
         let t = &self.table;
-        let (base, w) = t.weights(u);
-        let (i, tt) = t.interval(u);
+        let x = t.pos(u);
+        let (base, w) = lagrange4(x, t.nodes);
+        let (i, tt) = t.interval(x);
         let a = angle_of_attack.abs();
         let sgn = if angle_of_attack < 0.0 { -1.0 } else { 1.0 };
         let n_st = self.wing.stations.len();
@@ -865,7 +866,7 @@ impl Model {
             let e = t.cell(j, base, &w, i, tt);
             acc.add(st, &e, a, sgn);
         }
-        let (sb, sw, lw) = t.sub_weights(u);
+        let (sb, sw, lw) = t.sub_weights(x);
         let lv = &t.sub_levels[sb..sb + 4];
         let mut best = (0.0, f64::MIN);
         for &entry in &t.sub_stencil_candidates[sb] {
