@@ -203,11 +203,11 @@ struct SpeedTable {
     nodes: usize,
     /// Cells (stall angles of each station and its neighbours) per station per node: index j * nodes + m.
     edges: Vec<lift::Cell>,
-    /// Per stencil start and station (index base * n_st + j): bounds (lo, hi) of the
-    /// interpolated α_st and edges over that stencil. |α| ≤ lo: the station is attached,
+    /// Per interval and station (index i * n_st + j): bounds (lo, hi) of the
+    /// interpolated cell's range over that interval. |α| ≤ lo: the station is attached,
     /// |α| ≥ hi: stalled, without interpolating.
     bounds: Vec<(f64, f64)>,
-    /// Per stencil start and |α| bin (index base * BINS + b): the sums of the stations that
+    /// Per interval and |α| bin (index i * BINS + b): the sums of the stations that
     /// are attached or stalled over the whole bin, and the range of `members` holding the
     /// others, which the query sums one by one.
     bins: Vec<Bin>,
@@ -519,44 +519,65 @@ impl Model {
                 }
             }
         }
-        // per stencil and station: bounds of the interpolated cell's range. 4-point Lagrange
-        // weights at t in [0, 3] sum to 1 with negative parts of at most 0.07 each way, and
-        // the cell's q(x) is linear in its three values, so at every x the interpolated q
-        // stays within [min − r/4, max + r/4] of the nodes' q ranges, r = max − min. Where
-        // the interpolated values can be clamped at 0 (below), q is bounded instead through
-        // the box of its three values: its weights at |x| ≤ ½ have negative parts ≤ 1/8.
-        let mut bounds = Vec::with_capacity((nodes - 3) * n_st);
-        for base in 0..nodes - 3 {
+        // per interval and station: bounds of the interpolated cell's range over the interval.
+        // The cell's q(x) is linear in its three values and the 4-point Lagrange weights sum
+        // to 1, so at every x, with P the stencil nodes that get a positive weight somewhere
+        // in the interval and N the largest total of the negative weights there, q lies in
+        // [min_P − N (max − min_P), max_P + N (max_P − min)] of the nodes' q ranges (N =
+        // 1/8 inside the table, where P is the interval's own two nodes; 0.31 in the end
+        // intervals). Where the interpolated values can be clamped at 0 (below) or a station
+        // has an override, q is bounded through the box of its three values instead: its
+        // weights at |x| ≤ ½ have negative parts ≤ 1/8.
+        let stencil_weights = |i: usize| -> ([bool; 4], f64) {
+            let mut pos = [false; 4];
+            let mut neg = 0.0f64;
+            for k in 0..=64 {
+                let (_, w) = lagrange4(i as f64 + k as f64 / 64.0, nodes);
+                for (p, &x) in pos.iter_mut().zip(&w) {
+                    *p |= x > 0.0;
+                }
+                neg = neg.max(-w.iter().filter(|&&x| x < 0.0).sum::<f64>());
+            }
+            (pos, neg * 1.02 + 1e-3)
+        };
+        let mut bounds = Vec::with_capacity((nodes - 1) * n_st);
+        for i in 0..nodes - 1 {
+            let base = base_of(i);
+            let (pos, neg) = stencil_weights(i);
             for j in 0..n_st {
-                let (mut mn, mut mx) = (f64::MAX, f64::MIN);
-                let (mut fmn, mut fmx) = (f64::MAX, f64::MIN);
-                for e in &edges[j * nodes + base..j * nodes + base + 4] {
+                let (mut mn, mut mx, mut mn_p, mut mx_p) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+                let (mut fmn, mut fmx, mut fmn_p, mut fmx_p) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+                for (k, e) in edges[j * nodes + base..j * nodes + base + 4].iter().enumerate() {
                     let (lo, hi) = e.range();
+                    let (flo, fhi) = (e.alpha_st.min(e.left).min(e.right), e.alpha_st.max(e.left).max(e.right));
                     mn = mn.min(lo);
                     mx = mx.max(hi);
-                    for v in [e.alpha_st, e.left, e.right] {
-                        fmn = fmn.min(v);
-                        fmx = fmx.max(v);
+                    fmn = fmn.min(flo);
+                    fmx = fmx.max(fhi);
+                    if pos[k] {
+                        mn_p = mn_p.min(lo);
+                        mx_p = mx_p.max(hi);
+                        fmn_p = fmn_p.min(flo);
+                        fmx_p = fmx_p.max(fhi);
                     }
                 }
-                let r = 0.25 * (mx - mn) + 1e-12;
-                let rf = 0.25 * (fmx - fmn) + 1e-12;
-                // overrides of this station or its neighbours on the intervals of this stencil
+                let (q_lo, q_hi) = (mn_p - neg * (mx - mn_p) - 1e-12, mx_p + neg * (mx_p - mn) + 1e-12);
+                let (f_lo, f_hi) = (fmn_p - neg * (fmx - fmn_p) - 1e-12, fmx_p + neg * (fmx_p - fmn) + 1e-12);
+                // overrides of this station or its neighbours on this interval
                 let jl = if j > 0 { j - 1 } else { j };
                 let jr = if j + 1 < n_st { j + 1 } else { j };
                 let mut ov: Option<(f64, f64)> = None;
-                for i in (0..nodes - 1).filter(|&i| base_of(i) == base) {
-                    for js in [jl, j, jr] {
-                        if let Some(&k) = over_index.get(i * n_st + js).filter(|&&k| k != u32::MAX) {
-                            let (a, b) = overrides[k as usize].range();
-                            ov = Some(ov.map_or((a, b), |(x, y)| (x.min(a), y.max(b))));
-                        }
+                for js in [jl, j, jr] {
+                    let k = over_index[i * n_st + js];
+                    if k != u32::MAX {
+                        let (a, b) = overrides[k as usize].range();
+                        ov = Some(ov.map_or((a, b), |(x, y)| (x.min(a), y.max(b))));
                     }
                 }
-                if fmn - rf > 0.0 && ov.is_none() {
-                    bounds.push((mn - r, mx + r));
+                if f_lo > 0.0 && ov.is_none() {
+                    bounds.push((q_lo, q_hi));
                 } else {
-                    let (mut g_lo, mut g_hi) = ((fmn - rf).max(0.0), fmx + rf);
+                    let (mut g_lo, mut g_hi) = (f_lo.max(0.0), f_hi.max(0.0));
                     if let Some((a, b)) = ov {
                         g_lo = g_lo.min(a);
                         g_hi = g_hi.max(b);
@@ -566,10 +587,10 @@ impl Model {
                 }
             }
         }
-        let mut bins = Vec::with_capacity((nodes - 3) * BINS);
+        let mut bins = Vec::with_capacity((nodes - 1) * BINS);
         let mut members = Vec::new();
-        for base in 0..nodes - 3 {
-            let bd = &bounds[base * n_st..(base + 1) * n_st];
+        for i in 0..nodes - 1 {
+            let bd = &bounds[i * n_st..(i + 1) * n_st];
             for b in 0..BINS {
                 let (b0, b1) = (b as f64 * BIN_WIDTH, (b + 1) as f64 * BIN_WIDTH);
                 let mut bin = Bin {
@@ -847,8 +868,8 @@ impl Model {
         let a = angle_of_attack.abs();
         let sgn = if angle_of_attack < 0.0 { -1.0 } else { 1.0 };
         let n_st = self.wing.stations.len();
-        let bounds = &t.bounds[base * n_st..(base + 1) * n_st];
-        let bin = &t.bins[base * BINS + ((a / BIN_WIDTH) as usize).min(BINS - 1)];
+        let bounds = &t.bounds[i * n_st..(i + 1) * n_st];
+        let bin = &t.bins[i * BINS + ((a / BIN_WIDTH) as usize).min(BINS - 1)];
         // stations attached or stalled over the whole bin, summed at build time
         let mut acc = lift::Accumulator::from_sums(bin.attached * a * sgn + bin.stalled * sgn, bin.area, bin.attached);
         for &j in &t.members[bin.start as usize..bin.end as usize] {
@@ -947,5 +968,49 @@ impl Model {
     /// Sizes of the per-stencil candidate lists (diagnostics).
     pub fn stencil_candidate_counts(&self) -> Vec<usize> {
         self.table.sub_stencil_candidates.iter().map(Vec::len).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The per-cycle sums without the bins and bounds: every station through its
+    /// interpolated cell.
+    fn unbinned(m: &Model, u: f64, alpha: f64) -> lift::Sums {
+        let t = &m.table;
+        let x = t.pos(u);
+        let (base, w) = lagrange4(x, t.nodes);
+        let (i, tt) = t.interval(x);
+        let cells: Vec<lift::Cell> = (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect();
+        lift::sums(&m.wing.stations, &cells, m.wing.area, alpha)
+    }
+
+    #[test]
+    fn bins_and_bounds_never_misclassify_a_station() {
+        // the pre-summed bins must give what summing every interpolated cell gives, at speeds
+        // in every interval (the end intervals included) and angles through the whole stall
+        for p in [ModelParams::default(), ModelParams::default().with_bumps(0.1, 36)] {
+            let m = Model::new(&p).unwrap();
+            let s = m.table_speeds();
+            for k in 0..s.len() - 1 {
+                for f in [0.03, 0.5, 0.97] {
+                    let u = (s[k].ln() + f * (s[k + 1].ln() - s[k].ln())).exp();
+                    for a in (-40..=40).map(|d| (d as f64 * 0.77).to_radians()) {
+                        let q = m.evaluate(u, a).unwrap();
+                        let r = unbinned(&m, u, a);
+                        assert!(
+                            (q.lift_coefficient - r.lift_coefficient).abs() < 1e-12
+                                && (q.stall_fraction - r.stall_fraction).abs() < 1e-12,
+                            "U {u} alpha {a}: {} / {} vs {} / {}",
+                            q.lift_coefficient,
+                            q.stall_fraction,
+                            r.lift_coefficient,
+                            r.stall_fraction
+                        );
+                    }
+                }
+            }
+        }
     }
 }
