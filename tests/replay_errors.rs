@@ -226,3 +226,44 @@ fn unsafe_kill(pid: u32) {
         .unwrap();
     assert!(st.success());
 }
+
+#[test]
+fn damage_found_while_streaming_leaves_no_output() {
+    use flipper_lift::replay::bag_read::BagReader;
+    let d = temp_dir("err-midstream");
+    let file = d.join("long.mcap");
+    write_mcap(&file, &manoeuvre(3000), 4096);
+    let mut bytes = std::fs::read(&file).unwrap();
+    // the CRC of a chunk halfway through the data section; the summary at the end is intact
+    let mut chunks = Vec::new();
+    let mut pos = 8; // after the magic
+    while pos + 9 <= bytes.len() && bytes[pos] != 0x0f {
+        // 0x0f: data end
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if bytes[pos] == 0x06 {
+            chunks.push(pos);
+        }
+        pos += 9 + len;
+    }
+    assert!(chunks.len() > 10, "{} chunks", chunks.len());
+    let chunk = chunks[chunks.len() / 2];
+    // opcode, length, start time, end time, uncompressed size, then the uncompressed CRC
+    bytes[chunk + 9 + 24] ^= 0x5a;
+    std::fs::write(&file, &bytes).unwrap();
+    let wanted = ["/flow_speed", "/angle_of_attack"];
+    // the topics come from the intact summary: the damage is only met while streaming, after
+    // the output was begun
+    let mut r = BagReader::open(&file, &wanted, &[]).expect("open from the summary");
+    let mut streamed = 0;
+    let e = loop {
+        match r.next_message() {
+            Ok(Some(_)) => streamed += 1,
+            Ok(None) => panic!("damaged file streamed to its end"),
+            Err(e) => break e,
+        }
+    };
+    assert!(streamed > 100, "damage found after only {streamed} messages");
+    assert!(e.to_string().contains("long.mcap"), "{e}");
+    let err = fails(&d, &file, &[]);
+    assert!(err.contains("long.mcap") && err.contains("MCAP"), "{err}");
+}

@@ -179,3 +179,46 @@ fn the_summary_reports_counts_span_and_stall() {
     assert!(err.contains("stalled:"), "{err}");
     assert!(err.contains("largest stall fraction"), "{err}");
 }
+
+#[test]
+fn an_mcap_file_out_of_log_time_order_is_replayed_in_log_time_order() {
+    use flipper_lift::replay::bag_read::BagReader;
+    use flipper_lift::replay::ReplayError;
+    let d = temp_dir("replay-unordered");
+    let sorted = manoeuvre(400);
+    let mut shuffled = sorted.clone();
+    // swap neighbours here and there, and move a late message to the front
+    for i in (5..shuffled.len() - 1).step_by(37) {
+        shuffled.swap(i, i + 1);
+    }
+    let last = shuffled.pop().unwrap();
+    shuffled.insert(0, last);
+    std::fs::create_dir_all(d.join("a")).unwrap();
+    std::fs::create_dir_all(d.join("b")).unwrap();
+    let (fa, fb) = (d.join("a/run.mcap"), d.join("b/run.mcap"));
+    write_mcap(&fa, &sorted, 4096);
+    write_mcap(&fb, &shuffled, 4096);
+    // streamed, the shuffled file is reported as out of order (the replay then sorts it)
+    let wanted = ["/flow_speed", "/angle_of_attack"];
+    let mut r = BagReader::open(&fb, &wanted, &[]).unwrap();
+    let err = loop {
+        match r.next_message() {
+            Ok(Some(_)) => continue,
+            Ok(None) => panic!("the shuffled file streamed without complaint"),
+            Err(e) => break e,
+        }
+    };
+    assert!(matches!(err, ReplayError::Unordered { .. }), "{err}");
+    // both replays give the same bytes
+    replay_ok(&[os(&fa), os("-o"), os(&d.join("a/out")), os("-q")]);
+    replay_ok(&[os(&fb), os("-o"), os(&d.join("b/out")), os("-q")]);
+    for f in ["out_0.mcap", "metadata.yaml"] {
+        let a = std::fs::read(d.join("a/out").join(f)).unwrap();
+        let b = std::fs::read(d.join("b/out").join(f)).unwrap();
+        assert!(a == b, "{f} differs between the sorted and the shuffled input");
+    }
+    let got = read_bag(&d.join("b/out"));
+    let times: Vec<i64> = got.floats.iter().map(|f| f.1).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]), "inputs not in log-time order");
+    assert_eq!(times.len(), sorted.len());
+}

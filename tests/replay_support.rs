@@ -220,3 +220,47 @@ pub fn entries_starting_with(dir: &Path, prefix: &str) -> Vec<String> {
         })
         .unwrap_or_default()
 }
+
+/// Writes a bare MCAP file with the mcap crate (lz4 chunks of `chunk_size` bytes, CRCs and
+/// summary as the crate writes them): `messages` are (topic, log time ns, value) of
+/// std_msgs/msg/Float64, in the order given (which need not be log-time order).
+pub fn write_mcap(path: &Path, messages: &[(&str, u64, f64)], chunk_size: u64) {
+    use flipper_lift::msgs::Float64;
+    use std::collections::BTreeMap;
+    let f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = mcap::WriteOptions::new()
+        .profile("ros2")
+        .compression(Some(mcap::Compression::Lz4))
+        .chunk_size(Some(chunk_size))
+        .create(f)
+        .unwrap();
+    let schema = w
+        .add_schema("std_msgs/msg/Float64", "ros2msg", b"float64 data\n")
+        .unwrap();
+    let mut channels = BTreeMap::new();
+    for (topic, t, v) in messages {
+        let id = *channels
+            .entry(topic.to_string())
+            .or_insert_with(|| w.add_channel(schema, topic, "cdr", &BTreeMap::new()).unwrap());
+        let header = mcap::records::MessageHeader {
+            channel_id: id,
+            sequence: 0,
+            log_time: *t,
+            publish_time: *t,
+        };
+        let data = flipper_lift::replay::cdr::encode(&Float64 { data: *v }).unwrap();
+        w.write_to_known_channel(&header, &data).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+/// `n` samples per topic, speed and angle alternating 10 ms apart, changing every sample.
+pub fn manoeuvre(n: usize) -> Vec<(&'static str, u64, f64)> {
+    let mut m = Vec::new();
+    for i in 0..n {
+        let t = 1_700_000_000_000_000_000 + i as u64 * 20_000_000;
+        m.push(("/flow_speed", t, 1.0 + (i % 17) as f64 * 0.15));
+        m.push(("/angle_of_attack", t + 10_000_000, -0.2 + (i % 23) as f64 * 0.03));
+    }
+    m
+}

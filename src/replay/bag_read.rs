@@ -1,14 +1,26 @@
 //! Reading rosbag2 bags: a directory (metadata.yaml naming `.mcap` or `.db3` files, or, with
 //! no metadata.yaml, every `.mcap`/`.db3` file in it by name), or a bare `.mcap`/`.db3`.
 //!
-//! Only the messages of the topics asked for are kept (payload bytes in one arena), sorted
-//! by log time across all files (ties keep file order, then the order within the file).
-//! Every topic seen is listed, with its type and the file it was found in, so a missing or
-//! mistyped topic can be reported.
+//! [`BagReader`] streams the messages of the topics asked for in log-time order across all
+//! files (ties keep file order, then the order within the file), with bounded memory: one
+//! message per file is held, merged across files. Every topic is known before the first
+//! message (an MCAP file's summary section, or a first pass over a file without one; the
+//! topics table of a `.db3`), with its type and the file it was found in, so a missing or
+//! mistyped topic is reported before anything is written. [`read_bag`] reads a whole bag
+//! into memory (tests and tools).
+//!
+//! A damaged file can still be found damaged partway through the stream (a chunk CRC, a
+//! truncated record): the error then comes from [`BagReader::next_message`]. An MCAP file whose
+//! messages are not in log-time order within the file is reported by the stream as
+//! [`ReplayError::Unordered`]; open it again with that file in `sort_in_memory` to have it
+//! read whole and sorted.
 
 use super::error::ReplayError;
 use std::collections::HashMap;
+use std::fs::File;
+use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{sync_channel, Receiver};
 use yaml_rust2::{Yaml, YamlLoader};
 
 /// The message definition of a topic, as an MCAP schema record holds it.
@@ -71,47 +83,6 @@ impl Bag {
         &self.arena[m.start..m.start + m.len]
     }
 
-    /// Index of the topic called `name`, if seen.
-    pub fn topic_index(&self, name: &str) -> Option<usize> {
-        self.topics.iter().position(|t| t.name == name)
-    }
-
-    /// "name (type), ..." of every topic seen, or "none".
-    pub fn topic_list(&self) -> String {
-        if self.topics.is_empty() {
-            return "none".into();
-        }
-        self.topics
-            .iter()
-            .map(|t| format!("{} ({})", t.name, t.type_name))
-            .collect::<Vec<_>>()
-            .join(", ")
-    }
-
-    fn topic_slot(&mut self, t: TopicInfo) -> Result<usize, ReplayError> {
-        if let Some(i) = self.topic_index(&t.name) {
-            let old = &self.topics[i];
-            if old.type_name != t.type_name {
-                return Err(ReplayError::input(
-                    &t.file,
-                    format!(
-                        "topic '{}' has type {} here but {} in {}",
-                        t.name,
-                        t.type_name,
-                        old.type_name,
-                        old.file.display()
-                    ),
-                ));
-            }
-            if old.schema.is_none() && t.schema.is_some() {
-                self.topics[i].schema = t.schema;
-            }
-            return Ok(i);
-        }
-        self.topics.push(t);
-        Ok(self.topics.len() - 1)
-    }
-
     fn push(&mut self, topic: usize, file: usize, log: u64, publish: u64, seq: u32, data: &[u8]) {
         let start = self.arena.len();
         self.arena.extend_from_slice(data);
@@ -127,6 +98,233 @@ impl Bag {
     }
 }
 
+fn topic_index(topics: &[TopicInfo], name: &str) -> Option<usize> {
+    topics.iter().position(|t| t.name == name)
+}
+
+fn topic_list(topics: &[TopicInfo]) -> String {
+    if topics.is_empty() {
+        return "none".into();
+    }
+    topics
+        .iter()
+        .map(|t| format!("{} ({})", t.name, t.type_name))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The index of topic `t` in `topics`, adding it if new; a second type for a name is an error.
+fn topic_slot(topics: &mut Vec<TopicInfo>, t: TopicInfo) -> Result<usize, ReplayError> {
+    if let Some(i) = topic_index(topics, &t.name) {
+        let old = &topics[i];
+        if old.type_name != t.type_name {
+            return Err(ReplayError::input(
+                &t.file,
+                format!(
+                    "topic '{}' has type {} here but {} in {}",
+                    t.name,
+                    t.type_name,
+                    old.type_name,
+                    old.file.display()
+                ),
+            ));
+        }
+        if old.schema.is_none() && t.schema.is_some() {
+            topics[i].schema = t.schema;
+        }
+        return Ok(i);
+    }
+    topics.push(t);
+    Ok(topics.len() - 1)
+}
+
+/// One message of a wanted topic, as [`BagReader::next_message`] hands it out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MessageRef<'a> {
+    pub log_time: u64,
+    pub publish_time: u64,
+    pub sequence: u32,
+    /// Index into [`BagReader::topics`].
+    pub topic: usize,
+    /// Index into [`BagReader::files`].
+    pub file: usize,
+    /// The payload (CDR, with its encapsulation header).
+    pub data: &'a [u8],
+}
+
+/// The message a source holds next (its payload buffer is reused).
+#[derive(Debug, Default)]
+struct Head {
+    log_time: u64,
+    publish_time: u64,
+    sequence: u32,
+    topic: usize,
+    data: Vec<u8>,
+}
+
+impl Head {
+    fn set(&mut self, topic: usize, log: u64, publish: u64, seq: u32, data: &[u8]) {
+        self.topic = topic;
+        self.log_time = log;
+        self.publish_time = publish;
+        self.sequence = seq;
+        self.data.clear();
+        self.data.extend_from_slice(data);
+    }
+}
+
+/// The messages of one storage file, in order.
+enum Source {
+    Mcap(Box<McapStream>),
+    Db3(Db3Stream),
+    /// A whole file read and sorted by log time (stable).
+    Sorted {
+        bag: Bag,
+        next: usize,
+    },
+}
+
+impl Source {
+    /// Puts the next message into `head`; false at the end.
+    fn next_into(&mut self, topics: &mut Vec<TopicInfo>, head: &mut Head) -> Result<bool, ReplayError> {
+        match self {
+            Source::Mcap(s) => s.next_into(topics, head),
+            Source::Db3(s) => s.next_into(head),
+            Source::Sorted { bag, next } => {
+                let Some(m) = bag.messages.get(*next) else {
+                    return Ok(false);
+                };
+                *next += 1;
+                head.set(m.topic, m.log_time, m.publish_time, m.sequence, bag.payload(m));
+                Ok(true)
+            }
+        }
+    }
+}
+
+/// A bag being read: its files and topics, and its messages of the wanted topics streamed
+/// in log-time order.
+pub struct BagReader {
+    /// What was opened (the directory or the bare file).
+    pub path: PathBuf,
+    /// The storage files, in order.
+    pub files: Vec<PathBuf>,
+    /// Every topic seen (wanted or not).
+    pub topics: Vec<TopicInfo>,
+    /// Messages of the wanted topics, when every file says how many it holds (MCAP
+    /// statistics); for the progress bar only.
+    pub expected_messages: Option<u64>,
+    sources: Vec<Source>,
+    heads: Vec<Head>,
+    live: Vec<bool>,
+    started: bool,
+    taken: Option<usize>,
+}
+
+impl BagReader {
+    /// Opens a bag for the messages of `wanted` topics. The MCAP files whose indices are in
+    /// `sort_in_memory` are read whole and sorted instead of streamed.
+    pub fn open(input: &Path, wanted: &[&str], sort_in_memory: &[usize]) -> Result<BagReader, ReplayError> {
+        let meta = std::fs::metadata(input).map_err(|e| ReplayError::Io {
+            path: input.to_path_buf(),
+            source: e,
+        })?;
+        let mut meta_topics = HashMap::new();
+        let files = if meta.is_dir() {
+            let (files, mt) = bag_files(input)?;
+            meta_topics = mt;
+            files
+        } else {
+            vec![input.to_path_buf()]
+        };
+        let wanted: Vec<String> = wanted.iter().map(|s| s.to_string()).collect();
+        let mut r = BagReader {
+            path: input.to_path_buf(),
+            files: files.clone(),
+            topics: Vec::new(),
+            expected_messages: Some(0),
+            sources: Vec::new(),
+            heads: Vec::new(),
+            live: Vec::new(),
+            started: false,
+            taken: None,
+        };
+        for (i, f) in files.iter().enumerate() {
+            let source = match storage_of(f) {
+                Some(Storage::Mcap) => {
+                    let count = mcap_topics(f, &wanted, &meta_topics, &mut r.topics)?;
+                    r.expected_messages = r.expected_messages.zip(count).map(|(a, b)| a + b);
+                    let mut s = McapStream::open(f, &wanted, &meta_topics)?;
+                    if sort_in_memory.contains(&i) {
+                        Source::Sorted {
+                            bag: s.read_sorted(i, &mut r.topics)?,
+                            next: 0,
+                        }
+                    } else {
+                        Source::Mcap(Box::new(s))
+                    }
+                }
+                Some(Storage::Sqlite) => {
+                    r.expected_messages = None;
+                    Source::Db3(Db3Stream::open(f, &wanted, &meta_topics, &mut r.topics)?)
+                }
+                None => {
+                    return Err(ReplayError::input(
+                        f,
+                        "not a rosbag2 storage file (expected .mcap or .db3)",
+                    ))
+                }
+            };
+            r.sources.push(source);
+            r.heads.push(Head::default());
+            r.live.push(false);
+        }
+        Ok(r)
+    }
+
+    /// Index of the topic called `name`, if seen.
+    pub fn topic_index(&self, name: &str) -> Option<usize> {
+        topic_index(&self.topics, name)
+    }
+
+    /// "name (type), ..." of every topic seen, or "none".
+    pub fn topic_list(&self) -> String {
+        topic_list(&self.topics)
+    }
+
+    /// The next message in log-time order (the earliest file on equal times), or None at
+    /// the end of every file.
+    pub fn next_message(&mut self) -> Result<Option<MessageRef<'_>>, ReplayError> {
+        if !self.started {
+            self.started = true;
+            for i in 0..self.sources.len() {
+                self.live[i] = self.sources[i].next_into(&mut self.topics, &mut self.heads[i])?;
+            }
+        } else if let Some(i) = self.taken.take() {
+            self.live[i] = self.sources[i].next_into(&mut self.topics, &mut self.heads[i])?;
+        }
+        let mut best: Option<usize> = None;
+        for (i, h) in self.heads.iter().enumerate() {
+            if self.live[i] && best.is_none_or(|b| h.log_time < self.heads[b].log_time) {
+                best = Some(i);
+            }
+        }
+        let Some(i) = best else {
+            return Ok(None);
+        };
+        self.taken = Some(i);
+        let h = &self.heads[i];
+        Ok(Some(MessageRef {
+            log_time: h.log_time,
+            publish_time: h.publish_time,
+            sequence: h.sequence,
+            topic: h.topic,
+            file: i,
+            data: &h.data,
+        }))
+    }
+}
+
 /// What metadata.yaml says about one topic.
 #[derive(Debug, Clone, Default)]
 struct MetaTopic {
@@ -134,40 +332,21 @@ struct MetaTopic {
     hash: String,
 }
 
-/// Opens a bag and keeps the messages of `wanted` topics.
+/// Reads a whole bag into memory: the messages of `wanted` topics in log-time order.
 pub fn read_bag(input: &Path, wanted: &[&str]) -> Result<Bag, ReplayError> {
-    let meta = std::fs::metadata(input).map_err(|e| ReplayError::Io {
-        path: input.to_path_buf(),
-        source: e,
-    })?;
-    let mut bag = Bag {
-        path: input.to_path_buf(),
-        ..Default::default()
+    let n = match std::fs::metadata(input) {
+        Ok(m) if m.is_dir() => bag_files(input)?.0.len(),
+        _ => 1,
     };
-    let mut meta_topics = HashMap::new();
-    let files = if meta.is_dir() {
-        let (files, mt) = bag_files(input)?;
-        meta_topics = mt;
-        files
-    } else {
-        vec![input.to_path_buf()]
-    };
-    for (i, f) in files.iter().enumerate() {
-        bag.files.push(f.clone());
-        match storage_of(f) {
-            Some(Storage::Mcap) => read_mcap(&mut bag, i, f, wanted, &meta_topics)?,
-            Some(Storage::Sqlite) => read_db3(&mut bag, i, f, wanted, &meta_topics)?,
-            None => {
-                return Err(ReplayError::input(
-                    f,
-                    "not a rosbag2 storage file (expected .mcap or .db3)",
-                ))
-            }
-        }
+    let all: Vec<usize> = (0..n).collect();
+    let mut r = BagReader::open(input, wanted, &all)?;
+    let mut bag = Bag::default();
+    while let Some(m) = r.next_message()? {
+        bag.push(m.topic, m.file, m.log_time, m.publish_time, m.sequence, m.data);
     }
-    // log-time order across files; the stable sort keeps file order, then file order of
-    // messages with equal log times
-    bag.messages.sort_by_key(|m| m.log_time);
+    bag.path = r.path;
+    bag.files = r.files;
+    bag.topics = r.topics;
     Ok(bag)
 }
 
@@ -293,134 +472,405 @@ fn parse_metadata(
     Ok((files, topics))
 }
 
-/// Reads a whole MCAP file record by record with the mcap crate's sans-io linear reader,
-/// so a truncated or corrupt file is an error (never a panic, never a huge allocation).
-fn read_mcap(
-    bag: &mut Bag,
-    file_index: usize,
-    path: &Path,
-    wanted: &[&str],
-    meta: &HashMap<String, MetaTopic>,
-) -> Result<(), ReplayError> {
-    use mcap::records::Record;
-    use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+/// The wanted-topic message counts of an MCAP file, if its statistics give them.
+type Count = Option<u64>;
 
-    let buf = std::fs::read(path).map_err(|e| ReplayError::Io {
-        path: path.to_path_buf(),
-        source: e,
-    })?;
-    let merr = |e: mcap::McapError| ReplayError::Mcap {
-        path: path.to_path_buf(),
-        source: e,
-    };
-    let limit = buf.len().max(1 << 20);
-    let mut reader = LinearReader::new_with_options(
-        LinearReaderOptions::default()
-            .with_record_length_limit(limit)
-            .with_validate_chunk_crcs(true)
-            .with_emit_chunks(false),
-    );
-    let mut rest: &[u8] = &buf;
-    let mut schemas: HashMap<u16, SchemaDef> = HashMap::new();
-    // channel id -> (topic index, kept?)
-    let mut channels: HashMap<u16, (usize, bool)> = HashMap::new();
-    let mut saw_footer = false;
-    while let Some(event) = reader.next_event() {
-        match event.map_err(merr)? {
-            LinearReadEvent::ReadRequest(need) => {
-                let n = need.min(rest.len());
-                reader.insert(n).copy_from_slice(&rest[..n]);
-                reader.notify_read(n);
-                rest = &rest[n..];
-            }
-            LinearReadEvent::Record { data, opcode } => {
-                match mcap::read::parse_record(opcode, data).map_err(merr)? {
-                    Record::Schema { header, data } => {
-                        schemas.insert(
-                            header.id,
-                            SchemaDef {
-                                name: header.name.clone(),
-                                encoding: header.encoding.clone(),
-                                data: data.into_owned(),
-                            },
-                        );
+/// Registers the topics of an MCAP file: from its summary section when it has one (a few
+/// reads at the end of the file), else from a first pass over the whole file (which also
+/// finds a damaged or truncated file before anything is written).
+fn mcap_topics(
+    path: &Path,
+    wanted: &[String],
+    meta: &HashMap<String, MetaTopic>,
+    topics: &mut Vec<TopicInfo>,
+) -> Result<Count, ReplayError> {
+    if let Some(records) = mcap_summary(path) {
+        let mut schemas = HashMap::new();
+        let mut channels = HashMap::new();
+        let mut counts = None;
+        for (opcode, body) in &records {
+            let Ok(rec) = mcap::read::parse_record(*opcode, body) else {
+                return mcap_topics_by_pass(path, meta, topics);
+            };
+            match rec {
+                mcap::records::Record::Statistics(s) => counts = Some(s.channel_message_counts),
+                rec => {
+                    if on_definition(path, rec, wanted, meta, topics, &mut schemas, &mut channels).is_err() {
+                        return mcap_topics_by_pass(path, meta, topics);
                     }
-                    Record::Channel(c) => {
-                        if channels.contains_key(&c.id) {
-                            continue; // repeated in the summary section
-                        }
-                        let schema = if c.schema_id == 0 {
-                            None
-                        } else {
-                            Some(schemas.get(&c.schema_id).cloned().ok_or_else(|| {
-                                ReplayError::input(
-                                    path,
-                                    format!(
-                                        "channel {} ('{}') refers to schema {} which is not defined before it",
-                                        c.id, c.topic, c.schema_id
-                                    ),
-                                )
-                            })?)
-                        };
-                        let m = meta.get(&c.topic).cloned().unwrap_or_default();
-                        let qos = c.metadata.get("offered_qos_profiles").cloned().unwrap_or(m.qos);
-                        let info = TopicInfo {
-                            name: c.topic.clone(),
-                            type_name: schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
-                            serialization_format: c.message_encoding.clone(),
-                            schema,
-                            offered_qos_profiles: qos,
-                            type_description_hash: m.hash,
-                            file: path.to_path_buf(),
-                        };
-                        let keep = wanted.contains(&info.name.as_str());
-                        let idx = bag.topic_slot(info)?;
-                        channels.insert(c.id, (idx, keep));
-                    }
-                    Record::Message { header, data } => {
-                        let Some(&(idx, keep)) = channels.get(&header.channel_id) else {
-                            return Err(ReplayError::input(
-                                path,
-                                format!(
-                                    "message at {} ns on channel {} which is not defined before it",
-                                    header.log_time, header.channel_id
-                                ),
-                            ));
-                        };
-                        if keep {
-                            bag.push(
-                                idx,
-                                file_index,
-                                header.log_time,
-                                header.publish_time,
-                                header.sequence,
-                                &data,
-                            );
-                        }
-                    }
-                    Record::Footer(_) => saw_footer = true,
-                    _ => {}
                 }
             }
         }
+        if !channels.is_empty() {
+            let count = counts.map(|c| {
+                channels
+                    .iter()
+                    .filter(|(_, (_, keep))| *keep)
+                    .map(|(id, _)| c.get(id).copied().unwrap_or(0))
+                    .sum()
+            });
+            return Ok(count);
+        }
     }
-    if !saw_footer {
-        return Err(ReplayError::input(
-            path,
-            "MCAP file ends without its footer (truncated?)",
-        ));
+    mcap_topics_by_pass(path, meta, topics)
+}
+
+/// The first pass: every record read (and checked), the topics registered, no message kept.
+fn mcap_topics_by_pass(
+    path: &Path,
+    meta: &HashMap<String, MetaTopic>,
+    topics: &mut Vec<TopicInfo>,
+) -> Result<Count, ReplayError> {
+    let mut s = McapStream::open(path, &[], meta)?;
+    let mut head = Head::default();
+    while s.next_into(topics, &mut head)? {}
+    Ok(None)
+}
+
+/// The records (opcode, body) of an MCAP file's summary section, if the file ends in a
+/// valid footer and magic, names a summary section and its CRC (when given) matches.
+/// Anything unexpected gives None (the caller then reads the whole file).
+fn mcap_summary(path: &Path) -> Option<Vec<(u8, Vec<u8>)>> {
+    const FOOTER_LEN: u64 = 1 + 8 + 8 + 8 + 4;
+    let magic = mcap::MAGIC;
+    let mut f = File::open(path).ok()?;
+    let len = f.metadata().ok()?.len();
+    let tail_len = FOOTER_LEN + magic.len() as u64;
+    if len < tail_len + magic.len() as u64 {
+        return None;
+    }
+    let mut tail = vec![0u8; tail_len as usize];
+    f.seek(SeekFrom::Start(len - tail_len)).ok()?;
+    f.read_exact(&mut tail).ok()?;
+    if &tail[FOOTER_LEN as usize..] != magic || tail[0] != mcap::records::op::FOOTER {
+        return None;
+    }
+    let u64_at = |b: &[u8], i: usize| u64::from_le_bytes(b[i..i + 8].try_into().unwrap_or([0; 8]));
+    if u64_at(&tail, 1) != 20 {
+        return None;
+    }
+    let summary_start = u64_at(&tail, 9);
+    let crc = u32::from_le_bytes(tail[25..29].try_into().ok()?);
+    let footer_start = len - tail_len;
+    if summary_start == 0 || summary_start < magic.len() as u64 || summary_start > footer_start {
+        return None;
+    }
+    let mut summary = vec![0u8; (footer_start - summary_start) as usize];
+    f.seek(SeekFrom::Start(summary_start)).ok()?;
+    f.read_exact(&mut summary).ok()?;
+    if crc != 0 {
+        let mut h = crc32fast::Hasher::new();
+        h.update(&summary);
+        h.update(&tail[..25]);
+        if h.finalize() != crc {
+            return None;
+        }
+    }
+    let mut out = Vec::new();
+    let mut rest: &[u8] = &summary;
+    while !rest.is_empty() {
+        if rest.len() < 9 {
+            return None;
+        }
+        let opcode = rest[0];
+        let n = usize::try_from(u64_at(rest, 1)).ok()?;
+        let body = rest.get(9..9usize.checked_add(n)?)?;
+        out.push((opcode, body.to_vec()));
+        rest = &rest[9 + n..];
+    }
+    Some(out)
+}
+
+/// A Schema or Channel record: remembered, and a channel's topic registered with whether it
+/// is wanted. Other records are ignored.
+fn on_definition(
+    path: &Path,
+    rec: mcap::records::Record<'_>,
+    wanted: &[String],
+    meta: &HashMap<String, MetaTopic>,
+    topics: &mut Vec<TopicInfo>,
+    schemas: &mut HashMap<u16, SchemaDef>,
+    channels: &mut HashMap<u16, (usize, bool)>,
+) -> Result<(), ReplayError> {
+    use mcap::records::Record;
+    match rec {
+        Record::Schema { header, data } => {
+            schemas.insert(
+                header.id,
+                SchemaDef {
+                    name: header.name.clone(),
+                    encoding: header.encoding.clone(),
+                    data: data.into_owned(),
+                },
+            );
+        }
+        Record::Channel(c) => {
+            if channels.contains_key(&c.id) {
+                return Ok(()); // repeated in the summary section
+            }
+            let schema = if c.schema_id == 0 {
+                None
+            } else {
+                Some(schemas.get(&c.schema_id).cloned().ok_or_else(|| {
+                    ReplayError::input(
+                        path,
+                        format!(
+                            "channel {} ('{}') refers to schema {} which is not defined before it",
+                            c.id, c.topic, c.schema_id
+                        ),
+                    )
+                })?)
+            };
+            let m = meta.get(&c.topic).cloned().unwrap_or_default();
+            let qos = c.metadata.get("offered_qos_profiles").cloned().unwrap_or(m.qos);
+            let info = TopicInfo {
+                name: c.topic.clone(),
+                type_name: schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
+                serialization_format: c.message_encoding.clone(),
+                schema,
+                offered_qos_profiles: qos,
+                type_description_hash: m.hash,
+                file: path.to_path_buf(),
+            };
+            let keep = wanted.contains(&info.name);
+            let idx = topic_slot(topics, info)?;
+            channels.insert(c.id, (idx, keep));
+        }
+        _ => {}
     }
     Ok(())
 }
 
-/// Reads a rosbag2 SQLite file: the topics table, then the messages ordered by timestamp.
-fn read_db3(
-    bag: &mut Bag,
-    file_index: usize,
+/// An MCAP file read record by record with the mcap crate's sans-io linear reader through a
+/// buffered file, so a truncated or corrupt file is an error (never a panic, never a huge
+/// allocation) and memory stays bounded (one chunk).
+struct McapStream {
+    path: PathBuf,
+    file: BufReader<File>,
+    reader: mcap::sans_io::linear_reader::LinearReader,
+    wanted: Vec<String>,
+    meta: HashMap<String, MetaTopic>,
+    schemas: HashMap<u16, SchemaDef>,
+    // channel id -> (topic index, kept?)
+    channels: HashMap<u16, (usize, bool)>,
+    saw_footer: bool,
+    done: bool,
+    /// Report a message earlier than the previous one as [`ReplayError::Unordered`].
+    check_order: bool,
+    last_time: u64,
+}
+
+impl McapStream {
+    fn open(path: &Path, wanted: &[String], meta: &HashMap<String, MetaTopic>) -> Result<Self, ReplayError> {
+        use mcap::sans_io::linear_reader::{LinearReader, LinearReaderOptions};
+        let io = |e| ReplayError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        };
+        let file = File::open(path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len();
+        let limit = usize::try_from(len).unwrap_or(usize::MAX).max(1 << 20);
+        let reader = LinearReader::new_with_options(
+            LinearReaderOptions::default()
+                .with_record_length_limit(limit)
+                .with_validate_chunk_crcs(true)
+                .with_emit_chunks(false),
+        );
+        Ok(McapStream {
+            path: path.to_path_buf(),
+            file: BufReader::with_capacity(1 << 20, file),
+            reader,
+            wanted: wanted.to_vec(),
+            meta: meta.clone(),
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            saw_footer: false,
+            done: false,
+            check_order: true,
+            last_time: 0,
+        })
+    }
+
+    /// The whole file, sorted by log time (stable).
+    fn read_sorted(&mut self, file_index: usize, topics: &mut Vec<TopicInfo>) -> Result<Bag, ReplayError> {
+        self.check_order = false;
+        let mut bag = Bag::default();
+        let mut head = Head::default();
+        while self.next_into(topics, &mut head)? {
+            bag.push(
+                head.topic,
+                file_index,
+                head.log_time,
+                head.publish_time,
+                head.sequence,
+                &head.data,
+            );
+        }
+        bag.messages.sort_by_key(|m| m.log_time);
+        Ok(bag)
+    }
+
+    fn next_into(&mut self, topics: &mut Vec<TopicInfo>, head: &mut Head) -> Result<bool, ReplayError> {
+        use mcap::records::Record;
+        use mcap::sans_io::linear_reader::LinearReadEvent;
+        if self.done {
+            return Ok(false);
+        }
+        let path = self.path.clone();
+        let merr = |e: mcap::McapError| ReplayError::Mcap {
+            path: path.clone(),
+            source: e,
+        };
+        while let Some(event) = self.reader.next_event() {
+            match event.map_err(merr)? {
+                LinearReadEvent::ReadRequest(need) => {
+                    let buf = self.reader.insert(need);
+                    let mut n = 0;
+                    while n < buf.len() {
+                        match self.file.read(&mut buf[n..]) {
+                            Ok(0) => break,
+                            Ok(k) => n += k,
+                            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                            Err(e) => {
+                                return Err(ReplayError::Io {
+                                    path: self.path.clone(),
+                                    source: e,
+                                })
+                            }
+                        }
+                    }
+                    self.reader.notify_read(n);
+                }
+                LinearReadEvent::Record { data, opcode } => {
+                    match mcap::read::parse_record(opcode, data).map_err(merr)? {
+                        Record::Message { header, data } => {
+                            let Some(&(idx, keep)) = self.channels.get(&header.channel_id) else {
+                                return Err(ReplayError::input(
+                                    &self.path,
+                                    format!(
+                                        "message at {} ns on channel {} which is not defined before it",
+                                        header.log_time, header.channel_id
+                                    ),
+                                ));
+                            };
+                            if keep {
+                                if self.check_order && header.log_time < self.last_time {
+                                    return Err(ReplayError::Unordered {
+                                        path: self.path.clone(),
+                                    });
+                                }
+                                self.last_time = header.log_time;
+                                head.set(idx, header.log_time, header.publish_time, header.sequence, &data);
+                                return Ok(true);
+                            }
+                        }
+                        Record::Footer(_) => self.saw_footer = true,
+                        rec => on_definition(
+                            &self.path,
+                            rec,
+                            &self.wanted,
+                            &self.meta,
+                            topics,
+                            &mut self.schemas,
+                            &mut self.channels,
+                        )?,
+                    }
+                }
+            }
+        }
+        self.done = true;
+        if !self.saw_footer {
+            return Err(ReplayError::input(
+                &self.path,
+                "MCAP file ends without its footer (truncated?)",
+            ));
+        }
+        Ok(false)
+    }
+}
+
+/// Messages of a `.db3` in batches from a reading thread (the SQLite statement streams
+/// `ORDER BY timestamp, id`), a few batches at a time.
+struct Db3Stream {
+    rx: Receiver<Result<Option<Db3Batch>, ReplayError>>,
+    batch: Db3Batch,
+    next: usize,
+    done: bool,
+    path: PathBuf,
+}
+
+#[derive(Default)]
+struct Db3Batch {
+    /// (topic index, timestamp, start, len)
+    messages: Vec<(usize, u64, usize, usize)>,
+    arena: Vec<u8>,
+}
+
+const DB3_BATCH: usize = 4096;
+
+impl Db3Stream {
+    /// Checks the file and registers its topics; the messages are then read by a thread.
+    fn open(
+        path: &Path,
+        wanted: &[String],
+        meta: &HashMap<String, MetaTopic>,
+        topics: &mut Vec<TopicInfo>,
+    ) -> Result<Self, ReplayError> {
+        let (conn, topic_ids) = open_db3(path, wanted, meta, topics)?;
+        let (tx, rx) = sync_channel(4);
+        let p = path.to_path_buf();
+        std::thread::Builder::new()
+            .name("db3 reader".into())
+            .spawn(move || {
+                let r = db3_messages(&conn, &p, &topic_ids, &mut |b| tx.send(Ok(Some(b))).is_ok());
+                let _ = tx.send(r.map(|()| None));
+            })
+            .map_err(|e| ReplayError::input(path, format!("cannot start the reading thread: {e}")))?;
+        Ok(Db3Stream {
+            rx,
+            batch: Db3Batch::default(),
+            next: 0,
+            done: false,
+            path: path.to_path_buf(),
+        })
+    }
+
+    fn next_into(&mut self, head: &mut Head) -> Result<bool, ReplayError> {
+        while self.next >= self.batch.messages.len() {
+            if self.done {
+                return Ok(false);
+            }
+            match self.rx.recv() {
+                Ok(Ok(Some(b))) => {
+                    self.batch = b;
+                    self.next = 0;
+                }
+                Ok(Ok(None)) => self.done = true,
+                Ok(Err(e)) => {
+                    self.done = true;
+                    return Err(e);
+                }
+                Err(_) => {
+                    self.done = true;
+                    return Err(ReplayError::input(&self.path, "the reading thread stopped"));
+                }
+            }
+        }
+        let (topic, t, start, len) = self.batch.messages[self.next];
+        self.next += 1;
+        head.set(topic, t, t, 0, &self.batch.arena[start..start + len]);
+        Ok(true)
+    }
+}
+
+/// Opens a rosbag2 SQLite file read-only, checks it, and registers its topics; returns the
+/// connection and the kept topic ids (id -> topic index).
+fn open_db3(
     path: &Path,
-    wanted: &[&str],
+    wanted: &[String],
     meta: &HashMap<String, MetaTopic>,
-) -> Result<(), ReplayError> {
+    topics: &mut Vec<TopicInfo>,
+) -> Result<(rusqlite::Connection, HashMap<i64, usize>), ReplayError> {
     use rusqlite::{Connection, OpenFlags};
     let serr = |e: rusqlite::Error| ReplayError::Sqlite {
         path: path.to_path_buf(),
@@ -471,78 +921,105 @@ fn read_db3(
             defs.insert(t, (enc, text));
         }
     }
-    let mut st = conn.prepare("SELECT * FROM topics ORDER BY id").map_err(serr)?;
-    let cols: Vec<String> = st.column_names().iter().map(|s| s.to_string()).collect();
-    let col = |n: &str| cols.iter().position(|c| c == n);
-    let (Some(c_id), Some(c_name), Some(c_type)) = (col("id"), col("name"), col("type")) else {
-        return Err(ReplayError::input(path, "topics table without id, name, type"));
-    };
-    let c_fmt = col("serialization_format");
-    let c_qos = col("offered_qos_profiles");
-    let c_hash = col("type_description_hash");
-    let mut topic_ids: HashMap<i64, (usize, bool)> = HashMap::new();
-    let mut rows = st.query([]).map_err(serr)?;
-    while let Some(r) = rows.next().map_err(serr)? {
-        let id: i64 = r.get(c_id).map_err(serr)?;
-        let name: String = r.get(c_name).map_err(serr)?;
-        let type_name: String = r.get(c_type).map_err(serr)?;
-        let opt = |c: Option<usize>| -> Result<String, ReplayError> {
-            match c {
-                Some(c) => Ok(r.get::<_, Option<String>>(c).map_err(serr)?.unwrap_or_default()),
-                None => Ok(String::new()),
+    let mut topic_ids: HashMap<i64, usize> = HashMap::new();
+    {
+        let mut st = conn.prepare("SELECT * FROM topics ORDER BY id").map_err(serr)?;
+        let cols: Vec<String> = st.column_names().iter().map(|s| s.to_string()).collect();
+        let col = |n: &str| cols.iter().position(|c| c == n);
+        let (Some(c_id), Some(c_name), Some(c_type)) = (col("id"), col("name"), col("type")) else {
+            return Err(ReplayError::input(path, "topics table without id, name, type"));
+        };
+        let c_fmt = col("serialization_format");
+        let c_qos = col("offered_qos_profiles");
+        let c_hash = col("type_description_hash");
+        let mut rows = st.query([]).map_err(serr)?;
+        while let Some(r) = rows.next().map_err(serr)? {
+            let id: i64 = r.get(c_id).map_err(serr)?;
+            let name: String = r.get(c_name).map_err(serr)?;
+            let type_name: String = r.get(c_type).map_err(serr)?;
+            let opt = |c: Option<usize>| -> Result<String, ReplayError> {
+                match c {
+                    Some(c) => Ok(r.get::<_, Option<String>>(c).map_err(serr)?.unwrap_or_default()),
+                    None => Ok(String::new()),
+                }
+            };
+            let m = meta.get(&name).cloned().unwrap_or_default();
+            let mut qos = opt(c_qos)?;
+            if qos.is_empty() {
+                qos = m.qos;
             }
-        };
-        let m = meta.get(&name).cloned().unwrap_or_default();
-        let mut qos = opt(c_qos)?;
-        if qos.is_empty() {
-            qos = m.qos;
+            let mut hash = opt(c_hash)?;
+            if hash.is_empty() {
+                hash = m.hash;
+            }
+            let schema = defs
+                .get(&type_name)
+                .filter(|(enc, text)| !text.is_empty() && !enc.is_empty())
+                .map(|(enc, text)| SchemaDef {
+                    name: type_name.clone(),
+                    encoding: enc.clone(),
+                    data: text.clone().into_bytes(),
+                });
+            let info = TopicInfo {
+                name,
+                type_name,
+                serialization_format: opt(c_fmt)?,
+                schema,
+                offered_qos_profiles: qos,
+                type_description_hash: hash,
+                file: path.to_path_buf(),
+            };
+            let keep = wanted.contains(&info.name);
+            let idx = topic_slot(topics, info)?;
+            if keep {
+                topic_ids.insert(id, idx);
+            }
         }
-        let mut hash = opt(c_hash)?;
-        if hash.is_empty() {
-            hash = m.hash;
-        }
-        let schema = defs
-            .get(&type_name)
-            .filter(|(enc, text)| !text.is_empty() && !enc.is_empty())
-            .map(|(enc, text)| SchemaDef {
-                name: type_name.clone(),
-                encoding: enc.clone(),
-                data: text.clone().into_bytes(),
-            });
-        let info = TopicInfo {
-            name,
-            type_name,
-            serialization_format: opt(c_fmt)?,
-            schema,
-            offered_qos_profiles: qos,
-            type_description_hash: hash,
-            file: path.to_path_buf(),
-        };
-        let keep = wanted.contains(&info.name.as_str());
-        let idx = bag.topic_slot(info)?;
-        topic_ids.insert(id, (idx, keep));
     }
-    drop(rows);
-    let kept: Vec<i64> = topic_ids.iter().filter(|(_, (_, k))| *k).map(|(id, _)| *id).collect();
-    if kept.is_empty() {
+    Ok((conn, topic_ids))
+}
+
+/// Streams the kept messages of a `.db3` ordered by timestamp, in batches to `send` (which
+/// returns false when the receiver is gone).
+fn db3_messages(
+    conn: &rusqlite::Connection,
+    path: &Path,
+    topic_ids: &HashMap<i64, usize>,
+    send: &mut dyn FnMut(Db3Batch) -> bool,
+) -> Result<(), ReplayError> {
+    let serr = |e: rusqlite::Error| ReplayError::Sqlite {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    if topic_ids.is_empty() {
         return Ok(());
     }
+    let mut kept: Vec<i64> = topic_ids.keys().copied().collect();
+    kept.sort_unstable();
     let list = kept.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(",");
     let sql =
         format!("SELECT topic_id, timestamp, data FROM messages WHERE topic_id IN ({list}) ORDER BY timestamp, id");
     let mut st = conn.prepare(&sql).map_err(serr)?;
     let mut rows = st.query([]).map_err(serr)?;
+    let mut batch = Db3Batch::default();
     while let Some(r) = rows.next().map_err(serr)? {
         let tid: i64 = r.get(0).map_err(serr)?;
         let ts: i64 = r.get(1).map_err(serr)?;
         let data = r.get_ref(2).map_err(serr)?;
         let bytes = data.as_blob().map_err(|e| serr(e.into()))?;
-        let Some(&(idx, _)) = topic_ids.get(&tid) else {
+        let Some(&idx) = topic_ids.get(&tid) else {
             continue;
         };
         let t =
             u64::try_from(ts).map_err(|_| ReplayError::input(path, format!("message with negative timestamp {ts}")))?;
-        bag.push(idx, file_index, t, t, 0, bytes);
+        batch.messages.push((idx, t, batch.arena.len(), bytes.len()));
+        batch.arena.extend_from_slice(bytes);
+        if batch.messages.len() == DB3_BATCH && !send(std::mem::take(&mut batch)) {
+            return Ok(());
+        }
+    }
+    if !batch.messages.is_empty() {
+        send(batch);
     }
     Ok(())
 }

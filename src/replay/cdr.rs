@@ -25,9 +25,16 @@ pub enum CdrError {
 /// Serialises `value` as a little-endian CDR payload with its encapsulation header.
 pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, CdrError> {
     let mut out = Vec::with_capacity(128);
-    out.extend_from_slice(&CDR_LE);
-    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut out, value)?;
+    encode_into(value, &mut out)?;
     Ok(out)
+}
+
+/// [`encode`] into `out` (cleared first), reusing its allocation.
+pub fn encode_into<T: Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), CdrError> {
+    out.clear();
+    out.extend_from_slice(&CDR_LE);
+    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut *out, value)?;
+    Ok(())
 }
 
 /// Deserialises a CDR payload (either byte order) after its encapsulation header.

@@ -37,6 +37,10 @@ pub enum ReplayError {
     },
     #[error("{}: cannot write: {problem}", path.display())]
     Output { path: PathBuf, problem: String },
+    /// An MCAP file whose messages are not in log-time order within the file: read it whole
+    /// and sorted (see [`super::bag_read::BagReader::open`]).
+    #[error("{}: messages are not in log-time order within the file", path.display())]
+    Unordered { path: PathBuf },
     #[error("interrupted; no output was finished ({} removed)", path.display())]
     Interrupted { path: PathBuf },
 }

@@ -27,7 +27,7 @@ use crate::model::Model;
 use crate::msgs::{type_names, Float64, LiftPrediction};
 use crate::params::{find_spec, parse_value_text, split_assignment, CYCLE_PARAMS};
 use anyhow::Context;
-use bag_read::Bag;
+use bag_read::BagReader;
 use bag_write::{BagWriter, OutputTopic};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -155,7 +155,7 @@ pub fn load_config(params: Option<&Path>, sets: &[String]) -> anyhow::Result<(cr
 }
 
 /// Checks that `topic` is in the bag as std_msgs/msg/Float64 in CDR.
-fn check_input_topic(bag: &Bag, topic: &str) -> Result<usize, ReplayError> {
+fn check_input_topic(bag: &BagReader, topic: &str) -> Result<usize, ReplayError> {
     let i = bag.topic_index(topic).ok_or_else(|| ReplayError::MissingTopic {
         topic: topic.to_string(),
         path: bag.path.clone(),
@@ -213,17 +213,57 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
         }
     }
     let (mp, cycle_config) = load_config(args.params.as_deref(), &args.set)?;
+    // built by the first pass once the input topics are checked
+    let mut model = None;
+    // MCAP files found out of log-time order within the file are read whole and sorted, in
+    // a second attempt (the first one's output is removed)
+    let mut sort_in_memory = Vec::new();
+    loop {
+        match replay_pass(args, &output, (&mp, &mut model), &cycle_config, &sort_in_memory) {
+            Err(e) if matches!(e.downcast_ref(), Some(ReplayError::Unordered { .. })) => {
+                let Some(ReplayError::Unordered { path }) = e.downcast_ref() else {
+                    return Err(e);
+                };
+                let bag_files = BagReader::open(&args.input, &[], &[])?.files;
+                match bag_files.iter().position(|f| f == path) {
+                    Some(i) if !sort_in_memory.contains(&i) => sort_in_memory.push(i),
+                    _ => return Err(e),
+                }
+            }
+            Err(e) => return Err(e),
+            Ok((mut stats, out, csv)) => {
+                stats.finish(out.message_count(), wall.elapsed());
+                out.finish()?;
+                if let Some(c) = csv {
+                    c.finish()?;
+                }
+                return Ok(stats);
+            }
+        }
+    }
+}
 
-    let t_read = std::time::Instant::now();
-    let bag = bag_read::read_bag(&args.input, &[&args.speed_topic, &args.aoa_topic])?;
-    let read_s = t_read.elapsed();
+/// One pass over the input: the whole output written but not yet finished (renamed).
+fn replay_pass(
+    args: &ReplayArgs,
+    output: &Path,
+    (params, model): (&crate::model::ModelParams, &mut Option<Model>),
+    cycle_config: &CycleConfig,
+    sort_in_memory: &[usize],
+) -> anyhow::Result<(summary::Summary, BagWriter, Option<summary::CsvWriter>)> {
+    let t_open = std::time::Instant::now();
+    let mut bag = BagReader::open(&args.input, &[&args.speed_topic, &args.aoa_topic], sort_in_memory)?;
     let speed = check_input_topic(&bag, &args.speed_topic)?;
     let aoa = check_input_topic(&bag, &args.aoa_topic)?;
+    let open_s = t_open.elapsed();
     let t_model = std::time::Instant::now();
-    let model = Model::new(&mp).context("building the model")?;
+    let model: &Model = match model {
+        Some(m) => m,
+        None => model.insert(Model::new(params).context("building the model")?),
+    };
     let model_s = t_model.elapsed();
 
-    let mut out = BagWriter::create(&output, args.force)?;
+    let mut out = BagWriter::create(output, args.force)?;
     let pred_topic = out.add_topic(OutputTopic {
         name: args.output_topic.clone(),
         type_name: type_names::LIFT_PREDICTION.to_string(),
@@ -259,22 +299,27 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
     let mut sink = Sink {
         out,
         csv,
-        stats: summary::Summary::new(&bag, &output, &args.output_topic),
+        stats: summary::Summary::new(&bag.path, bag.files.len(), output, &args.output_topic),
         pred_topic,
         seq: 0,
+        payload: Vec::with_capacity(256),
     };
-    let progress = summary::progress_bar(bag.messages.len() as u64, args.quiet);
-    let mut driver = driver::Driver::new(&model, cycle_config);
+    let progress = summary::progress_bar(bag.expected_messages, args.quiet);
+    let files = bag.files.clone();
+    let names = [bag.topics[speed].name.clone(), bag.topics[aoa].name.clone()];
+    let mut driver = driver::Driver::new(model, cycle_config.clone());
     let mut counts = [0u64; 2];
-    for (n, m) in bag.messages.iter().enumerate() {
+    let mut n = 0u64;
+    while let Some(m) = bag.next_message()? {
         if INTERRUPTED.load(Ordering::Relaxed) {
             let partial = sink.out.partial_dir().to_path_buf();
             drop(sink); // removes the partial output
             return Err(ReplayError::Interrupted { path: partial }.into());
         }
-        if n % 8192 == 0 {
-            progress.set_position(n as u64);
+        if n.is_multiple_of(8192) {
+            progress.set_position(n);
         }
+        n += 1;
         let (k, input) = if m.topic == speed {
             (0, Input::FlowSpeed)
         } else if m.topic == aoa {
@@ -283,11 +328,11 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
             continue;
         };
         counts[k] += 1;
-        let payload = bag.payload(m);
-        let value = cdr::decode::<Float64>(payload)
+        sink.stats.input(m.log_time);
+        let value = cdr::decode::<Float64>(m.data)
             .map_err(|e| ReplayError::BadMessage {
-                path: bag.files[m.file].clone(),
-                topic: bag.topics[m.topic].name.clone(),
+                path: files[m.file].clone(),
+                topic: names[k].clone(),
                 index: counts[k] - 1,
                 time: m.log_time,
                 problem: e.to_string(),
@@ -295,13 +340,13 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
             .data;
         let t = i64::try_from(m.log_time).map_err(|_| {
             ReplayError::input(
-                &bag.files[m.file],
+                &files[m.file],
                 format!("log time {} ns is beyond the year 2262", m.log_time),
             )
         })?;
         driver.advance_to(t, &mut |t, p| sink.prediction(t, &p))?;
         if let Some(o) = pass[k] {
-            sink.out.write(o, m.log_time, m.publish_time, m.sequence, payload)?;
+            sink.out.write(o, m.log_time, m.publish_time, m.sequence, m.data)?;
         }
         driver.sample(input, value, t, &mut |t, p| sink.prediction(t, &p))?;
     }
@@ -315,13 +360,8 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
     let Sink {
         out, csv, mut stats, ..
     } = sink;
-    stats.phases = Some((read_s, model_s));
-    stats.finish(out.message_count(), wall.elapsed());
-    out.finish()?;
-    if let Some(c) = csv {
-        c.finish()?;
-    }
-    Ok(stats)
+    stats.phases = Some((open_s, model_s));
+    Ok((stats, out, csv))
 }
 
 /// Where predictions go: the output bag, the CSV file, the summary.
@@ -331,15 +371,17 @@ struct Sink {
     stats: summary::Summary,
     pred_topic: usize,
     seq: u32,
+    /// The CDR payload being written (reused: no allocation per prediction).
+    payload: Vec<u8>,
 }
 
 impl Sink {
     fn prediction(&mut self, t: i64, p: &LiftPrediction) -> Result<(), ReplayError> {
-        let payload = cdr::encode(p)
+        cdr::encode_into(p, &mut self.payload)
             .map_err(|e| ReplayError::output(self.out.final_dir(), format!("encoding a prediction: {e}")))?;
         let time = t as u64;
         self.seq = self.seq.wrapping_add(1);
-        self.out.write(self.pred_topic, time, time, self.seq, &payload)?;
+        self.out.write(self.pred_topic, time, time, self.seq, &self.payload)?;
         if let Some(c) = self.csv.as_mut() {
             c.row(t, p)?;
         }

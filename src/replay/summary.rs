@@ -4,7 +4,6 @@
 //! above zero (each prediction holds until the next one; the last holds until the last
 //! input message). Largest stall fraction: the maximum over all predictions.
 
-use super::bag_read::Bag;
 use super::error::ReplayError;
 use crate::msgs::LiftPrediction;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -35,26 +34,29 @@ pub struct Summary {
     pub largest_stall: Option<(f64, i64)>,
     /// Wall-clock time of the replay.
     pub wall: Duration,
-    /// Wall-clock time of reading the input and of building the model.
+    /// Wall-clock time of opening the input (its topics) and of building the model.
     pub phases: Option<(Duration, Duration)>,
     last: Option<(i64, f64)>,
 }
 
 impl Summary {
-    pub(crate) fn new(bag: &Bag, output: &Path, output_topic: &str) -> Self {
+    pub(crate) fn new(input: &Path, files: usize, output: &Path, output_topic: &str) -> Self {
         Summary {
-            input: bag.path.clone(),
+            input: input.to_path_buf(),
             output: output.to_path_buf(),
             output_topic: output_topic.to_string(),
-            files: bag.files.len(),
-            messages_read: bag.messages.len() as u64,
-            span: bag
-                .messages
-                .first()
-                .zip(bag.messages.last())
-                .map(|(a, b)| (a.log_time, b.log_time)),
+            files,
             ..Default::default()
         }
+    }
+
+    /// One input message read (in log-time order).
+    pub(crate) fn input(&mut self, log_time: u64) {
+        self.messages_read += 1;
+        self.span = Some(match self.span {
+            None => (log_time, log_time),
+            Some((a, _)) => (a, log_time),
+        });
     }
 
     pub(crate) fn prediction(&mut self, t: i64, p: &LiftPrediction) {
@@ -137,7 +139,7 @@ impl Summary {
         s.push_str(&format!("  took:    {wall:.2} s ({:.0} input messages/s)", rate));
         if let Some((r, m)) = self.phases {
             s.push_str(&format!(
-                ": reading {:.2} s, model build {:.2} s, replay and writing {:.2} s",
+                ": opening {:.2} s, model build {:.2} s, reading, replay and writing {:.2} s",
                 r.as_secs_f64(),
                 m.as_secs_f64(),
                 (wall - r.as_secs_f64() - m.as_secs_f64()).max(0.0)
@@ -148,13 +150,19 @@ impl Summary {
     }
 }
 
-/// A progress bar on stderr, hidden when stderr is not a terminal or with `quiet`.
-pub fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
+/// A progress bar on stderr (of `len` messages when known), hidden when stderr is not a
+/// terminal or with `quiet`.
+pub fn progress_bar(len: Option<u64>, quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
-    let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("replay {bar:40} {pos}/{len} messages ({per_sec}, {eta} left)") {
+    let pb = ProgressBar::with_draw_target(len, ProgressDrawTarget::stderr());
+    let template = if len.is_some() {
+        "replay {bar:40} {pos}/{len} messages ({per_sec}, {eta} left)"
+    } else {
+        "replay {spinner} {pos} messages ({per_sec})"
+    };
+    if let Ok(style) = ProgressStyle::with_template(template) {
         pb.set_style(style);
     }
     pb
