@@ -6,12 +6,19 @@
 //! metadata.yaml written; on any error, or if the writer is dropped unfinished, the
 //! temporary directory is removed. Nothing in the output depends on the wall clock, the
 //! host or the number of threads: the same messages give byte-identical files.
+//!
+//! Once the topics are added, messages are handed in batches (in order, a few batches
+//! in flight: bounded memory) to a writing thread that owns the MCAP writer, so chunk
+//! compression runs beside the replay instead of inside it; the file is the same as
+//! written on one thread.
 
 use super::error::ReplayError;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{sync_channel, SyncSender};
+use std::thread::JoinHandle;
 use yaml_rust2::{Yaml, YamlEmitter, YamlLoader};
 
 /// The `library` string of the MCAP header (no date, no host: deterministic).
@@ -52,6 +59,69 @@ pub struct OutputTopic {
     pub type_description_hash: String,
 }
 
+type McapWriter = mcap::Writer<BufWriter<File>>;
+
+/// Messages on their way to the writing thread: (channel, log time, publish time, sequence,
+/// start, length) into `data`.
+#[derive(Default)]
+struct Batch {
+    messages: Vec<(u16, u64, u64, u32, usize, usize)>,
+    data: Vec<u8>,
+}
+
+/// Messages per batch, and batches in flight.
+const BATCH: usize = 4096;
+const IN_FLIGHT: usize = 4;
+
+/// The writing thread: its queue, and the writer it gives back when the queue closes.
+struct WriterThread {
+    tx: Option<SyncSender<Batch>>,
+    handle: Option<JoinHandle<Result<McapWriter, ReplayError>>>,
+}
+
+impl WriterThread {
+    fn start(mut w: McapWriter, path: PathBuf) -> Result<Self, ReplayError> {
+        let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
+        let handle = std::thread::Builder::new()
+            .name("mcap writer".into())
+            .spawn(move || {
+                for b in rx {
+                    for &(channel_id, log_time, publish_time, sequence, start, len) in &b.messages {
+                        let header = mcap::records::MessageHeader {
+                            channel_id,
+                            sequence,
+                            log_time,
+                            publish_time,
+                        };
+                        w.write_to_known_channel(&header, &b.data[start..start + len])
+                            .map_err(|e| ReplayError::output(&path, e))?;
+                    }
+                }
+                Ok(w)
+            })
+            .map_err(|e| ReplayError::output(Path::new("."), format!("cannot start the writing thread: {e}")))?;
+        Ok(WriterThread {
+            tx: Some(tx),
+            handle: Some(handle),
+        })
+    }
+
+    /// Queues a batch; false if the thread has stopped (its error comes from [`Self::join`]).
+    fn send(&mut self, b: Batch) -> bool {
+        self.tx.as_ref().is_some_and(|tx| tx.send(b).is_ok())
+    }
+
+    /// Closes the queue and waits for the thread: the writer, or why it stopped.
+    fn join(&mut self, path: &Path) -> Result<McapWriter, ReplayError> {
+        drop(self.tx.take());
+        match self.handle.take().map(JoinHandle::join) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(ReplayError::output(path, "the writing thread panicked")),
+            None => Err(ReplayError::output(path, "bag already finished")),
+        }
+    }
+}
+
 struct TopicState {
     topic: OutputTopic,
     channel: u16,
@@ -65,7 +135,9 @@ pub struct BagWriter {
     file_name: String,
     mcap_path: PathBuf,
     force: bool,
-    mcap: Option<mcap::Writer<BufWriter<File>>>,
+    mcap: Option<McapWriter>,
+    thread: Option<WriterThread>,
+    batch: Batch,
     topics: Vec<TopicState>,
     count: u64,
     bounds: Option<(u64, u64)>,
@@ -97,6 +169,8 @@ impl BagWriter {
             file_name,
             force,
             mcap: None,
+            thread: None,
+            batch: Batch::default(),
             topics: Vec::new(),
             count: 0,
             bounds: None,
@@ -134,7 +208,7 @@ impl BagWriter {
         self.mcap_path.clone()
     }
 
-    fn writer(&mut self) -> Result<&mut mcap::Writer<BufWriter<File>>, ReplayError> {
+    fn writer(&mut self) -> Result<&mut McapWriter, ReplayError> {
         let p = self.mcap_path();
         self.mcap
             .as_mut()
@@ -176,17 +250,19 @@ impl BagWriter {
             .get(topic)
             .map(|t| t.channel)
             .ok_or_else(|| ReplayError::output(&self.mcap_path, format!("no topic {topic}")))?;
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence,
-            log_time,
-            publish_time,
-        };
-        let Some(w) = self.mcap.as_mut() else {
-            return Err(ReplayError::output(&self.mcap_path, "bag already finished"));
-        };
-        if let Err(e) = w.write_to_known_channel(&header, data) {
-            return Err(ReplayError::output(&self.mcap_path, e));
+        if self.thread.is_none() {
+            let Some(w) = self.mcap.take() else {
+                return Err(ReplayError::output(&self.mcap_path, "bag already finished"));
+            };
+            self.thread = Some(WriterThread::start(w, self.mcap_path.clone())?);
+        }
+        let start = self.batch.data.len();
+        self.batch.data.extend_from_slice(data);
+        self.batch
+            .messages
+            .push((channel, log_time, publish_time, sequence, start, data.len()));
+        if self.batch.messages.len() >= BATCH {
+            self.send_batch()?;
         }
         self.topics[topic].count += 1;
         self.count += 1;
@@ -194,6 +270,27 @@ impl BagWriter {
             None => (log_time, log_time),
             Some((a, b)) => (a.min(log_time), b.max(log_time)),
         });
+        Ok(())
+    }
+
+    /// Hands the current batch to the writing thread.
+    fn send_batch(&mut self) -> Result<(), ReplayError> {
+        let next = Batch {
+            messages: Vec::with_capacity(BATCH),
+            data: Vec::with_capacity(self.batch.data.capacity()),
+        };
+        let b = std::mem::replace(&mut self.batch, next);
+        let Some(th) = self.thread.as_mut() else {
+            return Err(ReplayError::output(&self.mcap_path, "bag already finished"));
+        };
+        if !th.send(b) {
+            // the thread stopped on an error: that error
+            let p = self.mcap_path.clone();
+            return Err(th
+                .join(&p)
+                .err()
+                .unwrap_or_else(|| ReplayError::output(&p, "the writing thread stopped")));
+        }
         Ok(())
     }
 
@@ -206,6 +303,14 @@ impl BagWriter {
     /// the output (replacing an existing one only when forced).
     pub fn finish(mut self) -> Result<PathBuf, ReplayError> {
         let p = self.mcap_path();
+        if self.thread.is_some() {
+            if !self.batch.messages.is_empty() {
+                self.send_batch()?;
+            }
+            if let Some(mut th) = self.thread.take() {
+                self.mcap = Some(th.join(&p)?);
+            }
+        }
         let mut w = self
             .mcap
             .take()
@@ -302,6 +407,9 @@ impl BagWriter {
 impl Drop for BagWriter {
     fn drop(&mut self) {
         if !self.finished {
+            if let Some(mut th) = self.thread.take() {
+                let _ = th.join(&self.mcap_path);
+            }
             drop(self.mcap.take());
             let _ = std::fs::remove_dir_all(&self.tmp_dir);
         }
@@ -373,6 +481,56 @@ mod tests {
         assert_eq!(qos_block("[]", "  "), "");
         assert_eq!(qos_block("", "  "), "");
         assert_eq!(qos_block("{a: 1}", "  "), "");
+    }
+
+    fn topic() -> OutputTopic {
+        OutputTopic {
+            name: "/x".into(),
+            type_name: "std_msgs/msg/Float64".into(),
+            schema_encoding: "ros2msg".into(),
+            schema: b"float64 data\n".to_vec(),
+            offered_qos_profiles: String::new(),
+            type_description_hash: String::new(),
+        }
+    }
+
+    #[test]
+    fn messages_through_the_writing_thread_arrive_complete_and_in_order() {
+        let d = std::env::temp_dir().join(format!("flipper-bagwrite-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let out = d.join("out");
+        let mut w = BagWriter::create(&out, false).unwrap();
+        let a = w.add_topic(topic()).unwrap();
+        let n = 3 * BATCH as u64 + 17;
+        for i in 0..n {
+            let data = (i as u32).to_le_bytes();
+            w.write(a, 1000 + i, 1000 + i, i as u32, &data).unwrap();
+        }
+        assert_eq!(w.message_count(), n);
+        w.finish().unwrap();
+        let bytes = std::fs::read(out.join("out_0.mcap")).unwrap();
+        let got: Vec<(u64, u32)> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.log_time, u32::from_le_bytes(m.data[..4].try_into().unwrap()))
+            })
+            .collect();
+        let want: Vec<(u64, u32)> = (0..n).map(|i| (1000 + i, i as u32)).collect();
+        assert_eq!(got, want);
+        // dropped unfinished after the thread started: nothing is left
+        let out2 = d.join("out2");
+        let mut w = BagWriter::create(&out2, false).unwrap();
+        let a = w.add_topic(topic()).unwrap();
+        for i in 0..(BATCH as u64 + 5) {
+            w.write(a, i, i, 0, &[1, 2, 3]).unwrap();
+        }
+        let partial = w.partial_dir().to_path_buf();
+        assert!(partial.is_dir());
+        drop(w);
+        assert!(!partial.exists() && !out2.exists());
+        std::fs::remove_dir_all(&d).unwrap();
     }
 
     #[test]
