@@ -222,3 +222,30 @@ fn an_mcap_file_out_of_log_time_order_is_replayed_in_log_time_order() {
     assert!(times.windows(2).all(|w| w[0] <= w[1]), "inputs not in log-time order");
     assert_eq!(times.len(), sorted.len());
 }
+
+#[test]
+fn the_prediction_type_hash_is_the_one_rosidl_generates() {
+    // scripts/setup-peers.sh builds msg/ with rosidl, which writes the type description
+    // and its RIHS01 hash next to the interface
+    let json = peers_prefix().join("msgs-install/share/flipper_lift_msgs/msg/LiftPrediction.json");
+    let text = std::fs::read_to_string(&json).unwrap_or_else(|e| panic!("{}: {e}", json.display()));
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let want = v["type_hashes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|h| h["type_name"] == "flipper_lift_msgs/msg/LiftPrediction")
+        .and_then(|h| h["hash_string"].as_str())
+        .expect("LiftPrediction's hash in the rosidl JSON")
+        .to_string();
+    assert!(want.starts_with("RIHS01_"), "{want}");
+    assert_eq!(flipper_lift::replay::type_hash::lift_prediction(), want);
+    // and the replay writes it into metadata.yaml
+    let d = temp_dir("replay-type-hash");
+    let file = d.join("h.mcap");
+    write_mcap(&file, &manoeuvre(20), 4096);
+    let out = d.join("out");
+    replay_ok(&[os(&file), os("-o"), os(&out), os("-q")]);
+    let meta = std::fs::read_to_string(out.join("metadata.yaml")).unwrap();
+    assert!(meta.contains(&format!("type_description_hash: \"{want}\"")), "{meta}");
+}

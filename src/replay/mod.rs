@@ -9,6 +9,7 @@
 //! - [`driver`]: the cycle driven by bag time (on_input and timer modes).
 //! - [`cdr`]: CDR payloads through `cdr_encoding`, the node's encoder.
 //! - [`summary`]: the closing summary and the progress bar.
+//! - [`type_hash`]: REP-2011 type hashes (RIHS01) for the metadata.
 //!
 //! User documentation: `docs/replay.md`.
 
@@ -19,6 +20,7 @@ pub mod driver;
 pub mod error;
 pub mod schema;
 pub mod summary;
+pub mod type_hash;
 
 pub use error::ReplayError;
 
@@ -270,7 +272,7 @@ fn replay_pass(
         schema_encoding: "ros2msg".into(),
         schema: schema::lift_prediction_schema().into_bytes(),
         offered_qos_profiles: bag_write::PREDICTION_QOS.to_string(),
-        type_description_hash: String::new(),
+        type_description_hash: type_hash::lift_prediction(),
     })?;
     // input topic index -> output topic index
     let mut pass = [None, None];
