@@ -127,6 +127,52 @@ fn replays_are_byte_identical() {
 }
 
 #[test]
+fn every_chunk_compression_is_read_by_rosbags_the_same_and_is_deterministic() {
+    let d = temp_dir("replay-compression");
+    let bag = write_bag(&d, "c", &["--samples", "300"]);
+    let run = |name: &str, compression: Option<&str>| -> (Vec<u8>, Vec<u8>) {
+        let out = d.join(name);
+        let mut args = vec![os(&bag), os("-o"), os(&out), os("--quiet"), os("--force")];
+        if let Some(c) = compression {
+            args.push(os("--compression"));
+            args.push(os(c));
+        }
+        replay_ok(&args);
+        let mcap = std::fs::read(out.join(format!("{name}_0.mcap"))).unwrap();
+        let meta = std::fs::read(out.join("metadata.yaml")).unwrap();
+        (mcap, meta)
+    };
+    // the default is uncompressed chunks
+    let (plain, plain_meta) = run("c_none", None);
+    assert!(
+        plain == run("c_none", Some("none")).0,
+        "--compression none is not the default"
+    );
+    let plain_read = read_bag(&d.join("c_none"));
+    assert!(plain_read.predictions.len() > 100);
+    for c in ["lz4", "zstd"] {
+        let name = format!("c_{c}");
+        let (first, meta) = run(&name, Some(c));
+        assert!(
+            first == run(&name, Some(c)).0,
+            "--compression {c}: MCAP differs between two replays"
+        );
+        assert!(first.len() < plain.len(), "--compression {c} is no smaller than none");
+        // the compression is in the chunks only: metadata.yaml is the same but for the file name
+        let meta = String::from_utf8(meta).unwrap().replace(&name, "c_none");
+        assert_eq!(meta, String::from_utf8(plain_meta.clone()).unwrap());
+        let read = read_bag(&d.join(&name));
+        assert_eq!(read.topics, plain_read.topics, "--compression {c}");
+        assert_eq!(read.floats, plain_read.floats, "--compression {c}");
+        assert_eq!(
+            format!("{:?}", read.predictions),
+            format!("{:?}", plain_read.predictions),
+            "--compression {c}"
+        );
+    }
+}
+
+#[test]
 fn bare_mcap_and_db3_files_and_multi_file_bags() {
     let d = temp_dir("replay-bare");
     let mbag = write_bag(&d, "m", &["--samples", "100"]);

@@ -1,5 +1,6 @@
 //! Writing a rosbag2 directory: one MCAP file (profile `ros2`, `cdr` channels, `ros2msg`
-//! schemas, lz4 chunks) and a version-9 `metadata.yaml`.
+//! schemas, chunks uncompressed or lz4/zstd-compressed: [`ChunkCompression`]) and a
+//! version-9 `metadata.yaml`.
 //!
 //! The directory is built under a temporary name next to the output
 //! (`<OUTPUT>.partial-<pid>`) and renamed to OUTPUT only once the MCAP file is finished and
@@ -57,6 +58,28 @@ pub struct OutputTopic {
     pub offered_qos_profiles: String,
     /// `type_description_hash` (RIHS01_...) or "".
     pub type_description_hash: String,
+}
+
+/// Compression of the output MCAP's chunks (`--compression`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum ChunkCompression {
+    /// Uncompressed chunks, as `ros2 bag record` writes by default: the fastest.
+    #[default]
+    None,
+    /// lz4 frames: a smaller file at some cost in time.
+    Lz4,
+    /// zstd (default level): the smallest file, the slowest.
+    Zstd,
+}
+
+impl ChunkCompression {
+    fn mcap(self) -> Option<mcap::Compression> {
+        match self {
+            ChunkCompression::None => None,
+            ChunkCompression::Lz4 => Some(mcap::Compression::Lz4),
+            ChunkCompression::Zstd => Some(mcap::Compression::Zstd),
+        }
+    }
 }
 
 type McapWriter = mcap::Writer<BufWriter<File>>;
@@ -145,8 +168,9 @@ pub struct BagWriter {
 }
 
 impl BagWriter {
-    /// Starts a bag that will become `dir`. Refuses an existing `dir` unless `force`.
-    pub fn create(dir: &Path, force: bool) -> Result<Self, ReplayError> {
+    /// Starts a bag that will become `dir`, its chunks compressed as `compression`. Refuses
+    /// an existing `dir` unless `force`.
+    pub fn create(dir: &Path, force: bool, compression: ChunkCompression) -> Result<Self, ReplayError> {
         if dir.exists() && !force {
             return Err(ReplayError::output(dir, "already exists (use --force to replace it)"));
         }
@@ -181,9 +205,9 @@ impl BagWriter {
         let opts = mcap::WriteOptions::new()
             .profile("ros2")
             .library(library_string())
-            // lz4: several times faster than zstd here (zstd took 40 % of a replay), read
-            // by Foxglove, PlotJuggler, rosbag2_storage_mcap and rosbags alike
-            .compression(Some(mcap::Compression::Lz4))
+            // none, lz4 and zstd are read by Foxglove, PlotJuggler, rosbag2_storage_mcap
+            // and rosbags alike; the choice is recorded only in the chunks themselves
+            .compression(compression.mcap())
             // no compression threads: the same bytes on every machine
             .compression_threads(0)
             .chunk_size(Some(1 << 20));
@@ -499,29 +523,47 @@ mod tests {
         let d = std::env::temp_dir().join(format!("flipper-bagwrite-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
-        let out = d.join("out");
-        let mut w = BagWriter::create(&out, false).unwrap();
-        let a = w.add_topic(topic()).unwrap();
-        let n = 3 * BATCH as u64 + 17;
-        for i in 0..n {
-            let data = (i as u32).to_le_bytes();
-            w.write(a, 1000 + i, 1000 + i, i as u32, &data).unwrap();
+        for (compression, name) in [
+            (ChunkCompression::None, ""),
+            (ChunkCompression::Lz4, "lz4"),
+            (ChunkCompression::Zstd, "zstd"),
+        ] {
+            let out = d.join("out");
+            let mut w = BagWriter::create(&out, true, compression).unwrap();
+            let a = w.add_topic(topic()).unwrap();
+            let n = 3 * BATCH as u64 + 17;
+            for i in 0..n {
+                let data = (i as u32).to_le_bytes();
+                w.write(a, 1000 + i, 1000 + i, i as u32, &data).unwrap();
+            }
+            assert_eq!(w.message_count(), n);
+            w.finish().unwrap();
+            let bytes = std::fs::read(out.join("out_0.mcap")).unwrap();
+            let got: Vec<(u64, u32)> = mcap::MessageStream::new(&bytes)
+                .unwrap()
+                .map(|m| {
+                    let m = m.unwrap();
+                    (m.log_time, u32::from_le_bytes(m.data[..4].try_into().unwrap()))
+                })
+                .collect();
+            let want: Vec<(u64, u32)> = (0..n).map(|i| (1000 + i, i as u32)).collect();
+            assert_eq!(got, want, "{compression:?}");
+            // every chunk compressed as asked
+            let chunks: Vec<String> = mcap::read::LinearReader::new(&bytes)
+                .unwrap()
+                .filter_map(|r| match r.unwrap() {
+                    mcap::records::Record::Chunk { header, .. } => Some(header.compression),
+                    _ => None,
+                })
+                .collect();
+            assert!(
+                !chunks.is_empty() && chunks.iter().all(|c| c == name),
+                "{compression:?}: {chunks:?}"
+            );
         }
-        assert_eq!(w.message_count(), n);
-        w.finish().unwrap();
-        let bytes = std::fs::read(out.join("out_0.mcap")).unwrap();
-        let got: Vec<(u64, u32)> = mcap::MessageStream::new(&bytes)
-            .unwrap()
-            .map(|m| {
-                let m = m.unwrap();
-                (m.log_time, u32::from_le_bytes(m.data[..4].try_into().unwrap()))
-            })
-            .collect();
-        let want: Vec<(u64, u32)> = (0..n).map(|i| (1000 + i, i as u32)).collect();
-        assert_eq!(got, want);
         // dropped unfinished after the thread started: nothing is left
         let out2 = d.join("out2");
-        let mut w = BagWriter::create(&out2, false).unwrap();
+        let mut w = BagWriter::create(&out2, false, ChunkCompression::default()).unwrap();
         let a = w.add_topic(topic()).unwrap();
         for i in 0..(BATCH as u64 + 5) {
             w.write(a, i, i, 0, &[1, 2, 3]).unwrap();

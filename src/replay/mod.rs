@@ -30,7 +30,7 @@ use crate::msgs::{type_names, Float64, LiftPrediction};
 use crate::params::{find_spec, parse_value_text, split_assignment, CYCLE_PARAMS};
 use anyhow::Context;
 use bag_read::BagReader;
-use bag_write::{BagWriter, OutputTopic};
+use bag_write::{BagWriter, ChunkCompression, OutputTopic};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -63,6 +63,9 @@ pub struct ReplayArgs {
     /// Do not copy the input topics into the output bag.
     #[arg(long = "no-inputs")]
     pub no_inputs: bool,
+    /// Compression of the output MCAP's chunks (any of them: the same bytes on every run).
+    #[arg(long = "compression", value_enum, default_value_t = ChunkCompression::None)]
+    pub compression: ChunkCompression,
     /// Replace an existing OUTPUT (and --csv FILE).
     #[arg(long = "force")]
     pub force: bool,
@@ -84,6 +87,7 @@ impl ReplayArgs {
             output_topic: "/lift_prediction".into(),
             csv: None,
             no_inputs: false,
+            compression: ChunkCompression::None,
             force: false,
             quiet: false,
         }
@@ -265,7 +269,7 @@ fn replay_pass(
     };
     let model_s = t_model.elapsed();
 
-    let mut out = BagWriter::create(output, args.force)?;
+    let mut out = BagWriter::create(output, args.force, args.compression)?;
     let pred_topic = out.add_topic(OutputTopic {
         name: args.output_topic.clone(),
         type_name: type_names::LIFT_PREDICTION.to_string(),
