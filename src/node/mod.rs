@@ -437,6 +437,27 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     loop {
         let wall_timer = st.cfg.timer_rate().is_some() && !st.clock.use_sim_time();
         tokio::select! {
+            // the clock first: a /clock message that arrived before a sample is applied before
+            // the sample is stamped (select! would otherwise pick among ready branches at random)
+            biased;
+            Some(r) = clock_stream.next() => {
+                if let Ok((m, _)) = r {
+                    let ns = m.clock.to_nanos();
+                    st.clock.on_clock(ns);
+                    // timer mode on sim time: ticks are driven by /clock advancing
+                    if let (Some(rate), true) = (st.cfg.timer_rate(), st.clock.use_sim_time()) {
+                        let period = (1e9 / rate) as i64;
+                        let due = st.next_sim_tick.is_none_or(|t| ns >= t);
+                        if due {
+                            let t0 = Instant::now();
+                            let p = st.cycle.on_timer(&st.model, ns);
+                            st.record(&p, t0);
+                            publish(&mut st, p);
+                            st.next_sim_tick = Some(ns + period.max(1));
+                        }
+                    }
+                }
+            }
             Some(r) = speed_stream.next() => {
                 if let Ok((m, _)) = r {
                     let t0 = Instant::now();
@@ -455,24 +476,6 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
                     let p = st.cycle.on_sample(&st.model, Input::AngleOfAttack, m.data, now);
                     st.record(&p, t0);
                     publish(&mut st, p);
-                }
-            }
-            Some(r) = clock_stream.next() => {
-                if let Ok((m, _)) = r {
-                    let ns = m.clock.to_nanos();
-                    st.clock.on_clock(ns);
-                    // timer mode on sim time: ticks are driven by /clock advancing
-                    if let (Some(rate), true) = (st.cfg.timer_rate(), st.clock.use_sim_time()) {
-                        let period = (1e9 / rate) as i64;
-                        let due = st.next_sim_tick.is_none_or(|t| ns >= t);
-                        if due {
-                            let t0 = Instant::now();
-                            let p = st.cycle.on_timer(&st.model, ns);
-                            st.record(&p, t0);
-                            publish(&mut st, p);
-                            st.next_sim_tick = Some(ns + period.max(1));
-                        }
-                    }
                 }
             }
             _ = timer.tick(), if wall_timer => {

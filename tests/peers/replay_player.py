@@ -23,6 +23,7 @@ import threading
 import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import Reader
@@ -108,6 +109,8 @@ def main() -> int:
         else:
             start += now - (due - lead)  # a late answer shifts the rest of the schedule
         clock_pub.publish(Clock(clock=stamp(t)))
+        # the node's reader has the clock before the sample is sent (reliable: acked)
+        clock_pub.wait_for_all_acked(Duration(seconds=1))
         with lock:
             current[0] = t
         time.sleep(lead)
