@@ -217,7 +217,7 @@ fn lift_prediction_round_trips_through_rclpy() {
     let d = domain();
     let mut c = python();
     c.arg(peer_script("rclpy_peer.py"))
-        .args(["echo", "3"])
+        .args(["echo", "30"])
         .env("ROS_DOMAIN_ID", d.to_string())
         .stdout(Stdio::piped())
         .stderr(Stdio::null());

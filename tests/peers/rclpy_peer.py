@@ -7,7 +7,10 @@ library. Modes:
   params   NODE_FQN         parameter list/get/describe/set/refusal via AsyncParameterClient,
                             then the republished lift_curve
   simtime                   publish /clock from 1000 s and inputs, print prediction stamps
-  echo     N                republish N LiftPrediction from /rt_in to /rt_out
+  echo     SECONDS          republish every LiftPrediction from /rt_in to /rt_out for
+                            SECONDS (the caller kills it when it has its answer; a
+                            count limit would end it before the caller's reader has
+                            matched /rt_out on a slow machine)
 Non-finite floats are printed as strings.
 """
 import json
@@ -172,7 +175,7 @@ def simtime():
         statuses=[m.status for m in got])
 
 
-def echo(n):
+def echo(seconds):
     node = Node('rclpy_echo')
     pub = node.create_publisher(LiftPrediction, '/rt_out', RELIABLE)
     count = [0]
@@ -182,8 +185,7 @@ def echo(n):
         count[0] += 1
     node.create_subscription(LiftPrediction, '/rt_in', cb, RELIABLE)
     out(kind='echo_ready')
-    spin_until(node, lambda: count[0] >= n, 30.0)
-    spin_until(node, lambda: False, 0.5)
+    spin_until(node, lambda: False, seconds)
     out(kind='echo_done', count=count[0])
 
 
@@ -198,7 +200,7 @@ def main():
         elif mode == 'simtime':
             simtime()
         elif mode == 'echo':
-            echo(int(sys.argv[2]))
+            echo(float(sys.argv[2]))
         else:
             raise SystemExit(f"unknown mode {mode}")
     finally:
