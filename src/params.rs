@@ -139,7 +139,7 @@ pub const MODEL_PARAMS: &[ParamSpec] = &[
         name: "bumps.wavenumber",
         kind: ParamKind::Integer,
         unit: "",
-        range: Some((1.0, 400.0)),
+        range: Some((1.0, crate::model::MAX_WAVENUMBER as f64)),
         choices: &[],
         description: "bump wavenumber k of S = cos(k theta): k/2 bumps across the full span",
     },

@@ -17,7 +17,7 @@ pub mod stratford;
 pub mod wing;
 
 pub use error::{check_query, GeometryError, QueryError};
-pub use params::{BumpMode, Bumps, CalibrationMode, Fluid, ModelParams, Numerics, Stall, Wing};
+pub use params::{BumpMode, Bumps, CalibrationMode, Fluid, ModelParams, Numerics, Stall, Wing, MAX_WAVENUMBER};
 
 /// Which downwash the sections see (MODEL.md §8, the paper's Fig. 3(b)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -209,7 +209,8 @@ struct SpeedTable {
     bounds: Vec<(f64, f64)>,
     /// Per interval and |α| bin (index i * BINS + b): the sums of the stations that
     /// are attached or stalled over the whole bin, and the range of `members` holding the
-    /// others, which the query sums one by one.
+    /// others, which the query sums one by one: station indices, with the [`NEAR_BREAK`] bit
+    /// set where the station needs [`SpeedTable::cell`] rather than the cubics alone.
     bins: Vec<Bin>,
     members: Vec<u16>,
     /// The derived angles on a grid SUB times finer in ln U, computed at build time from the
@@ -238,6 +239,10 @@ const SUB: usize = 8;
 
 /// Flag in a sub-stencil candidate entry: interpolate this candidate linearly.
 const LINEAR: u32 = 1 << 31;
+
+/// Flag in a bin member entry: the station or a neighbour has an override on this interval
+/// (station counts are at most 20 000, below this bit).
+const NEAR_BREAK: u16 = 1 << 15;
 /// Largest third difference over a sub-stencil of a candidate's α (rad) and C_L for which
 /// its cubic interpolation is trusted: the cubic then departs from the chord through the
 /// middle nodes by at most ~6 % of these (6e-7 rad, 6e-8).
@@ -283,27 +288,37 @@ impl SpeedTable {
         }
     }
 
-    /// The interpolated cell of station `j` at speed `u` (stencil `base`, weights `w`,
-    /// interval `i`, position `t`): the cubic in ln U, or a station's override where its
-    /// α_st breaks nearby.
+    /// The cell of station `j` from the cubics alone: [`SpeedTable::cell`] where neither the
+    /// station nor its neighbours have an override on the interval (the per-cycle query
+    /// knows this from the member's [`NEAR_BREAK`] bit and skips the three override loads).
     #[inline]
-    fn cell(&self, j: usize, base: usize, w: &[f64; 4], i: usize, t: f64) -> lift::Cell {
+    fn cell_cubic(&self, j: usize, base: usize, w: &[f64; 4]) -> lift::Cell {
         let row = &self.edges[j * self.nodes + base..j * self.nodes + base + 4];
         let mix = |f: fn(&lift::Cell) -> f64| {
             // stall angles are >= 0: a cubic overshoot below 0 would stall a section at α = 0
             (w[0] * f(&row[0]) + w[1] * f(&row[1]) + w[2] * f(&row[2]) + w[3] * f(&row[3])).max(0.0)
         };
+        lift::Cell {
+            alpha_st: mix(|x| x.alpha_st),
+            left: mix(|x| x.left),
+            right: mix(|x| x.right),
+        }
+    }
+
+    /// The interpolated cell of station `j` at speed `u` (stencil `base`, weights `w`,
+    /// interval `i`, position `t`): the cubic in ln U, or a station's override where its
+    /// α_st breaks nearby.
+    #[inline]
+    fn cell(&self, j: usize, base: usize, w: &[f64; 4], i: usize, t: f64) -> lift::Cell {
+        let mut c = self.cell_cubic(j, base, w);
         let jl = if j > 0 { j - 1 } else { j };
         let jr = if j + 1 < self.n_st { j + 1 } else { j };
-        let field = |js: usize, f: fn(&lift::Cell) -> f64| match self.override_of(i, js) {
-            Some(o) => o.eval(t),
-            None => mix(f),
-        };
-        lift::Cell {
-            alpha_st: field(j, |x| x.alpha_st),
-            left: field(jl, |x| x.left),
-            right: field(jr, |x| x.right),
+        for (js, field) in [(j, &mut c.alpha_st), (jl, &mut c.left), (jr, &mut c.right)] {
+            if let Some(o) = self.override_of(i, js) {
+                *field = o.eval(t);
+            }
         }
+        c
     }
 
     /// The weights on the derived-angle grid at node position `x`, with the weights of plain
@@ -604,7 +619,10 @@ impl Model {
                         bin.stalled += st.stalled;
                         bin.area += st.area;
                     } else {
-                        members.push(j as u16);
+                        let near = [j.saturating_sub(1), j, (j + 1).min(n_st - 1)]
+                            .iter()
+                            .any(|&js| over_index[i * n_st + js] != u32::MAX);
+                        members.push(j as u16 | if near { NEAR_BREAK } else { 0 });
                     }
                 }
                 bin.end = members.len() as u32;
@@ -872,8 +890,8 @@ impl Model {
         let bin = &t.bins[i * BINS + ((a / BIN_WIDTH) as usize).min(BINS - 1)];
         // stations attached or stalled over the whole bin, summed at build time
         let mut acc = lift::Accumulator::from_sums(bin.attached * a * sgn + bin.stalled * sgn, bin.area, bin.attached);
-        for &j in &t.members[bin.start as usize..bin.end as usize] {
-            let j = j as usize;
+        for &m in &t.members[bin.start as usize..bin.end as usize] {
+            let j = (m & !NEAR_BREAK) as usize;
             let st = &self.wing.stations[j];
             let (lo, hi) = bounds[j];
             if a <= lo {
@@ -884,7 +902,11 @@ impl Model {
                 acc.add_stalled(st, sgn);
                 continue;
             }
-            let e = t.cell(j, base, &w, i, tt);
+            let e = if m & NEAR_BREAK == 0 {
+                t.cell_cubic(j, base, &w)
+            } else {
+                t.cell(j, base, &w, i, tt)
+            };
             acc.add(st, &e, a, sgn);
         }
         let (sb, sw, lw) = t.sub_weights(x);

@@ -156,6 +156,9 @@ impl Default for ModelParams {
     }
 }
 
+/// Largest bump wavenumber k accepted (the node's `bumps.wavenumber` range is the same).
+pub const MAX_WAVENUMBER: u32 = 400;
+
 impl ModelParams {
     /// The smooth elliptic wing (η = 0) with the other defaults.
     pub fn smooth() -> Self {
@@ -209,7 +212,9 @@ impl ModelParams {
         }
     }
 
-    /// Checks every bound; the error names the parameter and the bound.
+    /// Checks every bound; the error names the parameter and the bound. The wavenumber is
+    /// at most [`MAX_WAVENUMBER`], so the automatic station count 24 k stays within the
+    /// 20 000 stations allowed explicitly (the per-cycle tables index stations in 15 bits).
     pub fn validate(&self) -> Result<(), GeometryError> {
         fn positive(name: &'static str, v: f64) -> Result<(), GeometryError> {
             if v.is_finite() && v > 0.0 {
@@ -241,11 +246,11 @@ impl ModelParams {
             });
         }
         for m in &self.bumps.modes {
-            if m.wavenumber == 0 {
+            if m.wavenumber == 0 || m.wavenumber > MAX_WAVENUMBER {
                 return Err(GeometryError::OutOfRange {
                     name: "bumps.wavenumber",
-                    value: 0.0,
-                    bound: "must be a positive integer",
+                    value: m.wavenumber as f64,
+                    bound: "must be an integer in 1..=400",
                 });
             }
             if !m.coefficient.is_finite() {
