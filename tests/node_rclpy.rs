@@ -182,7 +182,18 @@ fn rclpy_parameters_get_set_describe_and_refusal() {
         same(f(&get("after_refusal")["semi_span"]), p.wing.semi_span),
         "old value kept"
     );
+    // /parameter_events (rclpy's ParameterEvent subscriber, filtered to this node): refused
+    // sets publish nothing, the accepted one exactly its change
+    // (the node's start-up event of all parameters as new may be seen, if the peer was early)
+    for e in get("events_after_refusals")["events"].as_array().unwrap() {
+        assert_eq!(e["changed"], serde_json::json!([]), "an event after refused sets: {e}");
+    }
     assert_eq!(get("accepted")["result"]["ok"], true);
+    assert_eq!(
+        get("events_after_accepted")["events"],
+        serde_json::json!([{"new": [], "changed": [["bumps.amplitude", 3, 0.0, 0, "", false]], "deleted": []}]),
+        "one event, for the accepted change only"
+    );
     assert!(same(f(&get("get_after")["amplitude"]), 0.0));
     // the republished curve is the smooth wing's, the first the default geometry's
     assert_curve_matches(&to_curve(&get("curve0")["msg"]), default_model(), 2.6);

@@ -1,5 +1,5 @@
 //! The ROS 2 node: a thin shell over [`crate::model`] and [`crate::cycle`] on
-//! ros2-client/RustDDS. See `docs/node.md` for topics, parameters, QoS and status values.
+//! ros2-client/RustDDS. See the README for topics, parameters, QoS and status values.
 //!
 //! Submodules: [`args`] (ROS arguments, names, remapping), [`params`] (the node's
 //! parameters), [`services`] (the parameter services), [`qos`], [`clock`] (ROS/sim time),
@@ -340,6 +340,24 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let diag_pub: Publisher<DiagnosticArray> =
         dds(node.create_publisher(&t_diag, Some(qos::diagnostics())), "publisher")?;
     let servers = param_servers(&mut node, &fqn)?;
+    // /parameter_events for changes through our own services (ros2-client's built-in
+    // writer only reports changes to its own parameter store, which the node does not use)
+    let events_pub: Publisher<ros2_client::parameters::raw::ParameterEvent> = dds(
+        node.create_publisher(&context.get_parameter_events_topic(), Some(qos::parameter_events())),
+        "publisher",
+    )?;
+    let publish_event = |new: Vec<_>, changed: Vec<_>, now: i64| {
+        if new.is_empty() && changed.is_empty() {
+            return;
+        }
+        if let Err(e) = events_pub.publish(services::event(&fqn, now, new, changed)) {
+            log.log(
+                LogLevel::Error,
+                now,
+                &format!("cannot publish /parameter_events: {e:?}"),
+            );
+        }
+    };
     let spinner = dds(node.spinner(), "cannot create the spinner")?;
     let spin_task = tokio::spawn(spinner.spin());
 
@@ -358,6 +376,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
         publish_failures: 0,
     };
 
+    publish_event(services::declared(&st.cfg), vec![], st.clock.now());
     // The first curve (tens of ms) before the loop: late joiners get it (transient local).
     match curve_message(&st.model, &st.cfg.curve, &st.cfg.cycle.frame_id, st.clock.now()) {
         Ok(c) => {
@@ -515,6 +534,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
                             // keep the old model; its parameters become the current ones again
                             let mut cfg = st.cfg.clone();
                             cfg.model = st.model.params().clone();
+                            publish_event(vec![], services::changed(&st.cfg, &cfg), now);
                             st.cfg = cfg;
                             st.stats.model_error = Some(e.clone());
                             log.log(LogLevel::Error, now, &format!("model rebuild failed, keeping the previous model: {e}"));
@@ -550,10 +570,14 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
                 if let Ok((id, req)) = r {
                     let mut results = Vec::new();
                     for p in &req.parameter {
+                        let old = st.cfg.clone();
                         let r = st.try_set(&[(p.name.clone(), p.value.clone())]);
                         let now = st.clock.now();
                         match &r {
-                            Ok(()) => log.log(LogLevel::Info, now, &format!("parameter {} set", p.name)),
+                            Ok(()) => {
+                                log.log(LogLevel::Info, now, &format!("parameter {} set", p.name));
+                                publish_event(vec![], services::changed(&old, &st.cfg), now);
+                            }
                             Err(e) => log.log(LogLevel::Warn, now, &format!("set_parameters refused: {e}")),
                         }
                         results.push(ros2_client::parameters::raw::SetParametersResult {
@@ -567,9 +591,11 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
             Some(r) = set_atomic_s.next() => {
                 if let Ok((id, req)) = r {
                     let ps: Vec<_> = req.parameter.iter().map(|p| (p.name.clone(), p.value.clone())).collect();
+                    let old = st.cfg.clone();
                     let r = st.try_set(&ps);
-                    if let Err(e) = &r {
-                        log.log(LogLevel::Warn, st.clock.now(), &format!("set_parameters_atomically refused: {e}"));
+                    match &r {
+                        Err(e) => log.log(LogLevel::Warn, st.clock.now(), &format!("set_parameters_atomically refused: {e}")),
+                        Ok(()) => publish_event(vec![], services::changed(&old, &st.cfg), st.clock.now()),
                     }
                     let result = ros2_client::parameters::raw::SetParametersResult {
                         successful: r.is_ok(),

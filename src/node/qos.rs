@@ -59,3 +59,9 @@ pub fn clock() -> QosProfile {
 pub fn service() -> QosProfile {
     prediction(10)
 }
+
+/// `/parameter_events` publisher: reliable, volatile, keep-last 1000 (rclcpp's
+/// `rmw_qos_profile_parameter_events`).
+pub fn parameter_events() -> QosProfile {
+    prediction(1000)
+}

@@ -194,9 +194,74 @@ pub fn check_set(cfg: &NodeConfig, params: &[(String, raw::ParameterValue)]) -> 
     cfg.with(&a).map_err(|e| e.to_string())
 }
 
+/// The parameters whose values differ between `old` and `new`, with their new values: the
+/// `changed_parameters` of a `/parameter_events` message.
+pub fn changed(old: &NodeConfig, new: &NodeConfig) -> Vec<raw::Parameter> {
+    all_specs()
+        .filter_map(|s| {
+            let v = new.get(s.name);
+            (v != old.get(s.name)).then(|| raw::Parameter {
+                name: s.name.to_string(),
+                value: to_raw(v.as_ref()),
+            })
+        })
+        .collect()
+}
+
+/// Every parameter with its value: the `new_parameters` of the event published at start
+/// (rclcpp publishes one for each parameter it declares).
+pub fn declared(cfg: &NodeConfig) -> Vec<raw::Parameter> {
+    all_specs()
+        .map(|s| raw::Parameter {
+            name: s.name.to_string(),
+            value: to_raw(cfg.get(s.name).as_ref()),
+        })
+        .collect()
+}
+
+/// A `rcl_interfaces/msg/ParameterEvent` of node `node` (fully qualified) at `stamp_ns`.
+pub fn event(
+    node: &str,
+    stamp_ns: i64,
+    new_parameters: Vec<raw::Parameter>,
+    changed_parameters: Vec<raw::Parameter>,
+) -> raw::ParameterEvent {
+    raw::ParameterEvent {
+        stamp: ros2_client::builtin_interfaces::Time::from_nanos(stamp_ns),
+        node: node.to_string(),
+        new_parameters,
+        changed_parameters,
+        deleted_parameters: vec![],
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn changed_lists_exactly_the_parameters_that_differ() {
+        let c = NodeConfig::default();
+        assert!(changed(&c, &c).is_empty());
+        let v = |p: ParamValue| to_raw(Some(&p));
+        let n = check_set(
+            &c,
+            &[
+                ("bumps.amplitude".into(), v(ParamValue::Double(0.0))),
+                ("cycle.rate_hz".into(), v(ParamValue::Double(25.0))),
+                // unchanged value: not an event
+                ("wing.semi_span".into(), to_raw(c.get("wing.semi_span").as_ref())),
+            ],
+        )
+        .unwrap();
+        let ch = changed(&c, &n);
+        let names: Vec<&str> = ch.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["bumps.amplitude", "cycle.rate_hz"]);
+        assert_eq!(ch[0].value.ptype, raw::ParameterType::DOUBLE);
+        assert_eq!(ch[0].value.double_value.to_bits(), 0.0f64.to_bits()); // the value set, exactly
+        assert_eq!(ch[1].value.double_value.to_bits(), 25.0f64.to_bits());
+        assert_eq!(declared(&c).len(), all_specs().count());
+    }
 
     #[test]
     fn describe_has_description_unit_and_range() {

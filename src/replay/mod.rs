@@ -11,7 +11,7 @@
 //! - [`summary`]: the closing summary and the progress bar.
 //! - [`type_hash`]: REP-2011 type hashes (RIHS01) for the metadata.
 //!
-//! User documentation: `docs/replay.md`.
+//! User documentation: the README, section "Replaying recorded runs".
 
 pub mod bag_read;
 pub mod bag_write;

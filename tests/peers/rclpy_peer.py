@@ -105,9 +105,22 @@ def predict(ns, inputs):
 def params(fqn):
     from rclpy.parameter import Parameter
     from rclpy.parameter_client import AsyncParameterClient
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.qos import qos_profile_parameter_events
     node = Node('rclpy_param_peer')
     curves = []
     node.create_subscription(LiftCurve, '/lift_curve', curves.append, LATCHED)
+    events = []
+    node.create_subscription(ParameterEvent, '/parameter_events',
+                             lambda e: events.append(e) if e.node == fqn else None,
+                             qos_profile_parameter_events)
+
+    def event_dicts():
+        def p(x):
+            v = x.value
+            return [x.name, v.type, v.double_value, v.integer_value, v.string_value, v.bool_value]
+        return [dict(new=[p(x) for x in e.new_parameters], changed=[p(x) for x in e.changed_parameters],
+                     deleted=[p(x) for x in e.deleted_parameters]) for e in events]
     cl = AsyncParameterClient(node, fqn)
     if not cl.wait_for_services(timeout_sec=20.0):
         raise SystemExit("parameter services not found")
@@ -139,9 +152,15 @@ def params(fqn):
     out(kind='refusals', results=refusals)
     after = wait_future(node, cl.get_parameters(['wing.semi_span'])).values[0].double_value
     out(kind='after_refusal', semi_span=after)
+    spin_until(node, lambda: False, 0.5)
+    out(kind='events_after_refusals', events=event_dicts())
+    events.clear()
     n_before = len(curves)
     acc = set1(Parameter('bumps.amplitude', Parameter.Type.DOUBLE, 0.0))
     out(kind='accepted', result=acc)
+    spin_until(node, lambda: len(events) > 0, 10.0)
+    spin_until(node, lambda: False, 0.3)
+    out(kind='events_after_accepted', events=event_dicts())
     if not spin_until(node, lambda: len(curves) > n_before, 30.0):
         raise SystemExit("lift_curve was not republished after a geometry change")
     out(kind='curve1', msg=curve_dict(curves[-1]))
