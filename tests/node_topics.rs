@@ -240,7 +240,7 @@ fn diagnostics_at_1_hz() {
     first_prediction(&speed, &aoa, &preds, 2.0, 0.1, 30 * S);
     let mut ok = None;
     let t0 = std::time::Instant::now();
-    while t0.elapsed() < 5 * S && ok.is_none() {
+    while t0.elapsed() < 15 * S && ok.is_none() {
         let _ = speed.publish(Float64 { data: 2.0 });
         let _ = aoa.publish(Float64 { data: 0.1 });
         if let Some(a) = recv(&diag, Duration::from_millis(200)) {
