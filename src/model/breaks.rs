@@ -47,8 +47,11 @@ impl Part {
         s
     }
 
-    /// Bounds of the polynomial over [a, b] (dense samples of a cubic at most, plus a margin
-    /// that covers the curvature between samples).
+    /// Bounds of the polynomial over [a, b]: 257 samples, widened by 1e-3 of their range.
+    /// The margin covers what lies between samples: the polynomial has degree n ≤ 3, so by
+    /// Markov's inequality |p''| ≤ n²(n² − 1)/3 · (2/w)² · R/2 = 48 R/w² over a width w
+    /// where its range is R, and between samples h = w/256 apart it exceeds them by at most
+    /// h²/8 · |p''| = 6R/65536 < 1e-4 R. (Build time only: not on the per-cycle path.)
     fn range(&self, a: f64, b: f64) -> (f64, f64) {
         let (mut lo, mut hi) = (f64::MAX, f64::MIN);
         let n = 256;
@@ -297,6 +300,44 @@ mod tests {
         }
         let (lo, hi) = p.range(0.0, 1.0);
         assert!(lo <= 1.0 && (3.0..3.01).contains(&hi));
+    }
+
+    #[test]
+    fn range_contains_the_exact_extrema_of_wiggly_cubics() {
+        // Chebyshev-like cubics with their extrema between samples: the exact range, from the
+        // roots of p' and the ends, lies inside the sampled bounds for every shift
+        for k in 0..200 {
+            let c = 0.37 + 0.0013 * k as f64; // moves the extrema across the sample grid
+            let pts: Vec<(f64, f64)> = [0.0, 0.4, 0.8, 1.2]
+                .iter()
+                .map(|&t| {
+                    let x = 2.0 * (t - c * 0.5) - 0.2;
+                    (t, 4.0 * x * x * x - 3.0 * x)
+                })
+                .collect();
+            let p = Part::new(&pts);
+            let (lo, hi) = p.range(0.0, 1.0);
+            let mut exact = [p.eval(0.0), p.eval(1.0)].to_vec();
+            // p(t) = 4x³ − 3x with x = 2t − c − 0.2: p' = 0 at x = ±1/2
+            for x in [-0.5f64, 0.5] {
+                let t = (x + c + 0.2) / 2.0;
+                if (0.0..=1.0).contains(&t) {
+                    exact.push(p.eval(t));
+                }
+            }
+            let (elo, ehi) = exact
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+            assert!(
+                lo <= elo && hi >= ehi,
+                "c {c}: sampled [{lo}, {hi}] vs exact [{elo}, {ehi}]"
+            );
+            // and not absurdly wide: within 2e-3 of the range
+            assert!(
+                elo - lo <= 2e-3 * (ehi - elo) && hi - ehi <= 2e-3 * (ehi - elo),
+                "c {c}"
+            );
+        }
     }
 
     #[test]

@@ -113,27 +113,7 @@ impl Section {
     pub fn thickness_ratio(&self) -> f64 {
         let f = |phi: f64| self.point(phi).1;
         // y(φ) is unimodal on (0, π); golden section to 1e-12 in φ
-        let gr = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut lo, mut hi) = (1e-9, std::f64::consts::PI - 1e-9);
-        let mut x1 = hi - gr * (hi - lo);
-        let mut x2 = lo + gr * (hi - lo);
-        let (mut f1, mut f2) = (f(x1), f(x2));
-        while hi - lo > 1e-12 {
-            if f1 < f2 {
-                lo = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = lo + gr * (hi - lo);
-                f2 = f(x2);
-            } else {
-                hi = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = hi - gr * (hi - lo);
-                f1 = f(x1);
-            }
-        }
-        2.0 * f(0.5 * (lo + hi))
+        2.0 * f(super::roots::golden_max(f, 1e-9, std::f64::consts::PI - 1e-9, 1e-12))
     }
 
     /// (u/U)² at φ for a stream at angle α_e (Kutta condition at the cusp).
@@ -216,28 +196,7 @@ impl Section {
                 return r.x;
             }
         }
-        let (mut lo, mut hi) = (lo, hi);
-        let f = |p: f64| self.speed_squared(p, alpha_e);
-        let gr = 0.5 * (5f64.sqrt() - 1.0);
-        let mut x1 = hi - gr * (hi - lo);
-        let mut x2 = lo + gr * (hi - lo);
-        let (mut f1, mut f2) = (f(x1), f(x2));
-        while hi - lo > 1e-10 {
-            if f1 > f2 {
-                hi = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = hi - gr * (hi - lo);
-                f1 = f(x1);
-            } else {
-                lo = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = lo + gr * (hi - lo);
-                f2 = f(x2);
-            }
-        }
-        0.5 * (lo + hi)
+        super::roots::golden_max(|p| self.speed_squared(p, alpha_e), lo, hi, 1e-10)
     }
 
     /// Lift coefficient (on the chord) from integrating the exact surface pressure around

@@ -197,8 +197,9 @@ pub fn sums(stations: &[Station], cells: &[Cell], planform_area: f64, alpha: f64
 const TOP: f64 = super::stall::NEVER;
 
 /// α_onset and α_full: where the (non-decreasing) stall fraction first reaches `onset` and
-/// `full`, by bisection to 1e-16 rad; [`TOP`] where it never does.
-pub fn levels(stations: &[Station], cells: &[Cell], planform_area: f64, onset: f64, full: f64) -> (f64, f64) {
+/// `full`, by bisection to 1e-16 rad; [`TOP`] where it never does. The second method behind
+/// [`summarize_brute_force`] ([`summarize`] finds them inside its own sweep).
+fn levels(stations: &[Station], cells: &[Cell], planform_area: f64, onset: f64, full: f64) -> (f64, f64) {
     let sf = |a: f64| sums(stations, cells, planform_area, a).stall_fraction;
     let level = |target: f64| -> f64 {
         if sf(TOP) < target {

@@ -1,5 +1,6 @@
 //! Bracketed scalar root finding (Brent's method), used for the separation point and the
-//! per-station stall angles.
+//! per-station stall angles, and golden-section search for the maximum of a unimodal
+//! function (section thickness, suction peak, Stratford maximum).
 
 /// Why a root could not be found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,9 +114,45 @@ pub fn brent<F: FnMut(f64) -> f64>(
     }
 }
 
+/// The maximiser of `f`, unimodal on [lo, hi], by golden-section search until the bracket
+/// is narrower than `tol`: the bracket's midpoint.
+pub fn golden_max<F: Fn(f64) -> f64>(f: F, mut lo: f64, mut hi: f64, tol: f64) -> f64 {
+    let gr = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = hi - gr * (hi - lo);
+    let mut x2 = lo + gr * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    while hi - lo > tol {
+        if f1 > f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - gr * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + gr * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn golden_max_finds_the_maximum_at_either_end_and_inside() {
+        for c in [0.0, 0.3, 0.999, 1.0] {
+            let x = golden_max(|x: f64| -(x - c) * (x - c), 0.0, 1.0, 1e-12);
+            assert!((x - c).abs() < 1e-11, "{c}: {x}");
+        }
+        // a non-smooth peak (the Stratford maximum can be a kink)
+        let x = golden_max(|x: f64| -(x - 0.7).abs(), 0.0, 1.0, 1e-12);
+        assert!((x - 0.7).abs() < 1e-11, "{x}");
+    }
 
     #[test]
     fn finds_cube_root_of_two_quickly() {

@@ -130,27 +130,7 @@ pub fn separation(section: &Section, alpha_e: f64, th: Thresholds) -> Separation
     }
     if best.1 >= th.marginal {
         // refine the maximum of F̂ by golden section around the best grid point
-        let (mut lo, mut hi) = ((best.0 * 0.8).max(0.0), (best.0 * 1.25).min(peak));
-        let gr = 0.5 * (5f64.sqrt() - 1.0);
-        let mut x1 = hi - gr * (hi - lo);
-        let mut x2 = lo + gr * (hi - lo);
-        let (mut f1, mut f2) = (f(x1), f(x2));
-        while hi - lo > 1e-12 {
-            if f1 > f2 {
-                hi = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = hi - gr * (hi - lo);
-                f1 = f(x1);
-            } else {
-                lo = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = lo + gr * (hi - lo);
-                f2 = f(x2);
-            }
-        }
-        let phi = 0.5 * (lo + hi);
+        let phi = super::roots::golden_max(f, (best.0 * 0.8).max(0.0), (best.0 * 1.25).min(peak), 1e-12);
         return Separation {
             x_s: section.surface(phi, alpha_e).x,
             phi,
