@@ -249,19 +249,28 @@ pub fn to_message(p: &Prediction, stamp: i64, frame_id: &str, status: u8, status
     }
 }
 
+/// Fixtures shared by the unit tests of the cycle and of the replay driver.
 #[cfg(test)]
-// exact equality on purpose: the same computation must give bit-identical numbers
-#[allow(clippy::float_cmp)]
-mod tests {
-    use super::*;
-    use crate::model::ModelParams;
+pub(crate) mod test_support {
+    use crate::model::{Model, ModelParams};
 
-    fn model() -> Model {
+    /// A smooth wing on 64 stations: builds in milliseconds.
+    pub fn model() -> Model {
         let mut p = ModelParams::smooth();
         p.numerics.stations = 64;
         Model::new(&p).unwrap()
     }
-    const MS: i64 = 1_000_000;
+
+    /// One millisecond in nanoseconds.
+    pub const MS: i64 = 1_000_000;
+}
+
+#[cfg(test)]
+// exact equality on purpose: the same computation must give bit-identical numbers
+#[allow(clippy::float_cmp)]
+mod tests {
+    use super::test_support::{model, MS};
+    use super::*;
 
     #[test]
     fn on_input_waits_for_both_then_predicts_each_sample() {

@@ -65,6 +65,21 @@ impl LiftPrediction {
     pub const STATUS_SPEED_BELOW_FLOOR: u8 = 2;
     pub const STATUS_OUTSIDE_VALIDATED_RANGE: u8 = 3;
     pub const STATUS_INVALID_INPUT: u8 = 4;
+
+    /// The nine numeric fields by name, in message order.
+    pub fn numbers(&self) -> [(&'static str, f64); 9] {
+        [
+            ("flow_speed", self.flow_speed),
+            ("angle_of_attack", self.angle_of_attack),
+            ("lift", self.lift),
+            ("lift_coefficient", self.lift_coefficient),
+            ("stall_fraction", self.stall_fraction),
+            ("stall_margin", self.stall_margin),
+            ("onset_margin", self.onset_margin),
+            ("lift_slope", self.lift_slope),
+            ("validity_number", self.validity_number),
+        ]
+    }
 }
 
 /// `flipper_lift_msgs/msg/LiftCurve` (see `msg/msg/LiftCurve.msg`).

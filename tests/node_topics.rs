@@ -103,18 +103,8 @@ fn stale_and_invalid_inputs_are_reported_and_the_node_keeps_running() {
         target.publish(Float64 { data: v }).unwrap();
         let p = recv(&preds, 5 * S).expect("invalid-input prediction");
         assert_eq!(p.status, LiftPrediction::STATUS_INVALID_INPUT, "{v}: {}", p.status_text);
-        for x in [
-            p.flow_speed,
-            p.angle_of_attack,
-            p.lift,
-            p.lift_coefficient,
-            p.stall_fraction,
-            p.stall_margin,
-            p.onset_margin,
-            p.lift_slope,
-            p.validity_number,
-        ] {
-            assert!(x.is_finite() && x == 0.0, "{v}: number {x}");
+        for (name, x) in p.numbers() {
+            assert!(x.is_finite() && x == 0.0, "{v}: {name} {x}");
         }
         // restore
         target

@@ -167,17 +167,7 @@ pub fn assert_same_predictions(got: &[ReadPrediction], want: &[(i64, LiftPredict
         assert_eq!(g.msg.header, w.header, "header, {ctx}");
         assert_eq!(g.msg.status, w.status, "status, {ctx}");
         assert_eq!(g.msg.status_text, w.status_text, "status text, {ctx}");
-        for (name, a, b) in [
-            ("flow_speed", g.msg.flow_speed, w.flow_speed),
-            ("angle_of_attack", g.msg.angle_of_attack, w.angle_of_attack),
-            ("lift", g.msg.lift, w.lift),
-            ("lift_coefficient", g.msg.lift_coefficient, w.lift_coefficient),
-            ("stall_fraction", g.msg.stall_fraction, w.stall_fraction),
-            ("stall_margin", g.msg.stall_margin, w.stall_margin),
-            ("onset_margin", g.msg.onset_margin, w.onset_margin),
-            ("lift_slope", g.msg.lift_slope, w.lift_slope),
-            ("validity_number", g.msg.validity_number, w.validity_number),
-        ] {
+        for ((name, a), (_, b)) in g.msg.numbers().into_iter().zip(w.numbers()) {
             assert!(close(a, b), "{name}: {a} vs {b}, {ctx}");
         }
     }
@@ -193,15 +183,9 @@ pub fn assert_matches_model(model: &Model, got: &[ReadPrediction]) {
         let p = model
             .evaluate(g.msg.flow_speed, g.msg.angle_of_attack)
             .expect("evaluate");
-        for (name, a, b) in [
-            ("lift", g.msg.lift, p.lift),
-            ("lift_coefficient", g.msg.lift_coefficient, p.lift_coefficient),
-            ("stall_fraction", g.msg.stall_fraction, p.stall_fraction),
-            ("stall_margin", g.msg.stall_margin, p.stall_margin),
-            ("onset_margin", g.msg.onset_margin, p.onset_margin),
-            ("lift_slope", g.msg.lift_slope, p.lift_slope),
-            ("validity_number", g.msg.validity_number, p.validity_number),
-        ] {
+        // the library's numbers in message form (header and status are not compared here)
+        let want = flipper_lift::cycle::to_message(&p, 0, "", 0, String::new());
+        for ((name, a), (_, b)) in g.msg.numbers().into_iter().zip(want.numbers()) {
             assert!(close(a, b), "{name}: bag {a} vs model {b} for {g:?}");
         }
         checked += 1;

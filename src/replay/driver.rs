@@ -125,14 +125,7 @@ pub fn predictions(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::ModelParams;
-
-    fn model() -> Model {
-        let mut p = ModelParams::smooth();
-        p.numerics.stations = 64;
-        Model::new(&p).unwrap()
-    }
-    const MS: i64 = 1_000_000;
+    use crate::cycle::test_support::{model, MS};
 
     #[test]
     fn on_input_gives_one_prediction_per_sample_once_both_arrived() {

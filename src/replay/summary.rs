@@ -201,22 +201,11 @@ impl CsvWriter {
             return Err(ReplayError::output(&tmp, "already finished"));
         };
         let text = p.status_text.replace('"', "\"\"");
-        writeln!(
-            w,
-            "{t},{},{},{},{},{},{},{},{},{},{},{},\"{text}\"",
-            p.header.stamp.to_nanos(),
-            p.flow_speed,
-            p.angle_of_attack,
-            p.lift,
-            p.lift_coefficient,
-            p.stall_fraction,
-            p.stall_margin,
-            p.onset_margin,
-            p.lift_slope,
-            p.validity_number,
-            p.status,
-        )
-        .map_err(|e| ReplayError::output(&tmp, e))
+        let mut row = format!("{t},{}", p.header.stamp.to_nanos());
+        for (_, x) in p.numbers() {
+            row.push_str(&format!(",{x}"));
+        }
+        writeln!(w, "{row},{},\"{text}\"", p.status).map_err(|e| ReplayError::output(&tmp, e))
     }
 
     /// Flushes and renames the file to its name.

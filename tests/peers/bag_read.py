@@ -20,6 +20,7 @@ import sys
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from peer_output import prediction_line
 
 
 def main() -> int:
@@ -40,13 +41,7 @@ def main() -> int:
             if c.msgtype == "std_msgs/msg/Float64":
                 print(f"F\t{c.topic}\t{t}\t{m.data!r}")
             elif c.msgtype == "flipper_lift_msgs/msg/LiftPrediction":
-                h = m.header
-                nums = [m.flow_speed, m.angle_of_attack, m.lift, m.lift_coefficient,
-                        m.stall_fraction, m.stall_margin, m.onset_margin, m.lift_slope,
-                        m.validity_number]
-                print("\t".join(["P", c.topic, str(t), str(h.stamp.sec), str(h.stamp.nanosec),
-                                 h.frame_id] + [repr(float(x)) for x in nums]
-                                + [str(m.status), m.status_text]))
+                print(prediction_line(c.topic, t, m))
             else:
                 print(f"{c.topic}: unexpected type {c.msgtype}", file=sys.stderr)
                 return 2

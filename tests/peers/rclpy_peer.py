@@ -13,8 +13,6 @@ library. Modes:
                             matched /rt_out on a slow machine)
 Non-finite floats are printed as strings.
 """
-import json
-import math
 import sys
 import time
 
@@ -23,36 +21,12 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
 from std_msgs.msg import Float64
 from flipper_lift_msgs.msg import LiftPrediction, LiftCurve
+from peer_output import curve_dict, num, out, pred_dict
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
-
-
-def num(x):
-    return x if math.isfinite(x) else str(x)
-
-
-def out(**kw):
-    print(json.dumps(kw), flush=True)
-
-
-def pred_dict(m):
-    return dict(stamp_ns=m.header.stamp.sec * 10**9 + m.header.stamp.nanosec,
-                frame_id=m.header.frame_id, flow_speed=num(m.flow_speed),
-                angle_of_attack=num(m.angle_of_attack), lift=num(m.lift),
-                lift_coefficient=num(m.lift_coefficient), stall_fraction=num(m.stall_fraction),
-                stall_margin=num(m.stall_margin), onset_margin=num(m.onset_margin),
-                lift_slope=num(m.lift_slope), validity_number=num(m.validity_number),
-                status=m.status, status_text=m.status_text)
-
-
-def curve_dict(c):
-    return dict(reference_speed=c.reference_speed, angle_of_attack=list(c.angle_of_attack),
-                lift_coefficient=list(c.lift_coefficient), stall_fraction=list(c.stall_fraction),
-                alpha_onset=c.alpha_onset, alpha_clmax=c.alpha_clmax, cl_max=c.cl_max,
-                alpha_full=c.alpha_full, frame_id=c.header.frame_id)
 
 
 def spin_until(node, cond, timeout):

@@ -33,6 +33,7 @@ from builtin_interfaces.msg import Time
 from flipper_lift_msgs.msg import LiftPrediction
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
+from peer_output import prediction_line
 
 
 def main() -> int:
@@ -137,13 +138,7 @@ def main() -> int:
         last = n
     with lock:
         for t, m in got:
-            h = m.header
-            nums = [m.flow_speed, m.angle_of_attack, m.lift, m.lift_coefficient,
-                    m.stall_fraction, m.stall_margin, m.onset_margin, m.lift_slope,
-                    m.validity_number]
-            print("\t".join(["P", a.output_topic, str(t), str(h.stamp.sec), str(h.stamp.nanosec),
-                             h.frame_id] + [repr(float(x)) for x in nums]
-                            + [str(m.status), m.status_text]))
+            print(prediction_line(a.output_topic, t, m))
     # leave at once: tearing rclpy down while the daemon spinner thread is inside the
     # executor aborts the process ("terminate called without an active exception")
     sys.stdout.flush()
