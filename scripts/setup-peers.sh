@@ -3,6 +3,7 @@
 #   - a Python venv with ROS 2 Jazzy rclpy on Fast DDS, std_msgs, diagnostic_msgs,
 #     rcl_interfaces, rosgraph_msgs and the rosidl build chain;
 #   - rosbags and mcap (rosbag2 files written and read by a third party);
+#   - cyclonedds (Eclipse Cyclone DDS, a second DDS implementation, no ROS);
 #   - the project's interface package msg/ (flipper_lift_msgs) built with plain CMake so
 #     rclpy can import it.
 # Then writes $PREFIX/env.sh to source before running rclpy with flipper_lift_msgs.
@@ -45,6 +46,10 @@ if [ ! -f "$stamp" ]; then
     catkin_pkg numpy rosbags mcap mcap-ros2-support
   touch "$stamp"
 fi
+# Eclipse Cyclone DDS (Python binding with its C library): a second, independent DDS
+# implementation for tests/node_cyclone.rs (checked separately: added after the list above)
+"$V/bin/python" -c 'import cyclonedds' 2>/dev/null ||
+  "$V/bin/pip" install -q --disable-pip-version-check cyclonedds
 
 # The PyPI ROS wheels were built in a manylinux container: their exported CMake targets
 # point at /opt/python/cp3xx-cp3xx/...; repoint them at this venv's Python and numpy.

@@ -7,7 +7,7 @@
 
 mod node_common;
 use flipper_lift::model::{Model, ModelParams};
-use flipper_lift::msgs::{Header, LiftCurve, LiftPrediction, Time};
+use flipper_lift::msgs::{Header, LiftPrediction, Time};
 use node_common::common::{assert_isolated, peer_script, python, unique_domain_id};
 use node_common::*;
 use serde_json::Value;
@@ -22,88 +22,12 @@ fn domain() -> u16 {
     unique_domain_id(BASE)
 }
 
-/// Runs the rclpy peer to completion (bounded) and returns its JSON lines.
-fn run_peer(d: u16, args: &[&str], timeout: Duration) -> Vec<Value> {
-    let mut c = python();
-    c.arg(peer_script("rclpy_peer.py"))
-        .args(args)
-        .env("ROS_DOMAIN_ID", d.to_string())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
-    let mut child = c.spawn().expect("start the rclpy peer");
-    let t0 = std::time::Instant::now();
-    loop {
-        if let Ok(Some(_)) = child.try_wait() {
-            break;
-        }
-        if t0.elapsed() > timeout {
-            let _ = child.kill();
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    let out = child.wait_with_output().expect("peer output");
-    let text = String::from_utf8_lossy(&out.stdout).to_string();
-    assert!(
-        out.status.success(),
-        "rclpy peer {args:?} failed ({:?}):\nstdout:\n{text}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    text.lines()
-        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("bad JSON line {l}: {e}")))
-        .collect()
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or(f64::NAN)
-}
-
-fn to_prediction(m: &Value) -> LiftPrediction {
-    let ns = m["stamp_ns"].as_i64().expect("stamp");
-    LiftPrediction {
-        header: Header {
-            stamp: Time::from_nanos(ns),
-            frame_id: m["frame_id"].as_str().unwrap_or("").into(),
-        },
-        flow_speed: f(&m["flow_speed"]),
-        angle_of_attack: f(&m["angle_of_attack"]),
-        lift: f(&m["lift"]),
-        lift_coefficient: f(&m["lift_coefficient"]),
-        stall_fraction: f(&m["stall_fraction"]),
-        stall_margin: f(&m["stall_margin"]),
-        onset_margin: f(&m["onset_margin"]),
-        lift_slope: f(&m["lift_slope"]),
-        validity_number: f(&m["validity_number"]),
-        status: m["status"].as_u64().expect("status") as u8,
-        status_text: m["status_text"].as_str().unwrap_or("").into(),
-    }
-}
-
-fn to_curve(m: &Value) -> LiftCurve {
-    let v = |k: &str| m[k].as_array().expect(k).iter().map(f).collect::<Vec<_>>();
-    LiftCurve {
-        header: Header {
-            stamp: Time::default(),
-            frame_id: m["frame_id"].as_str().unwrap_or("").into(),
-        },
-        reference_speed: f(&m["reference_speed"]),
-        angle_of_attack: v("angle_of_attack"),
-        lift_coefficient: v("lift_coefficient"),
-        stall_fraction: v("stall_fraction"),
-        alpha_onset: f(&m["alpha_onset"]),
-        alpha_clmax: f(&m["alpha_clmax"]),
-        cl_max: f(&m["cl_max"]),
-        alpha_full: f(&m["alpha_full"]),
-    }
-}
-
 #[test]
 fn rclpy_predictions_and_curve_match_the_library() {
     let d = domain();
     let _n = NodeProc::start(d, &[]);
     let inputs = "2.6,0.1;1.0,0.25;4.0,-0.15;0.03,0.1;2.0,0.6;2.0,nan;-1.0,0.1;2.0,1.6;2.0,0.2";
-    let lines = run_peer(d, &["predict", "/", inputs], Duration::from_secs(90));
+    let lines = run_peer("rclpy_peer.py", d, &["predict", "/", inputs], Duration::from_secs(90));
     let m = default_model();
     let preds: Vec<&Value> = lines.iter().filter(|l| l["kind"] == "prediction").collect();
     assert_eq!(preds.len(), 9, "{lines:?}");
@@ -134,7 +58,12 @@ fn rclpy_predictions_and_curve_match_the_library() {
 fn rclpy_parameters_get_set_describe_and_refusal() {
     let d = domain();
     let _n = NodeProc::start(d, &[]);
-    let lines = run_peer(d, &["params", "/flipper_lift"], Duration::from_secs(120));
+    let lines = run_peer(
+        "rclpy_peer.py",
+        d,
+        &["params", "/flipper_lift"],
+        Duration::from_secs(120),
+    );
     let get = |k: &str| {
         lines
             .iter()
@@ -207,7 +136,7 @@ fn rclpy_parameters_get_set_describe_and_refusal() {
 fn rclpy_clock_drives_sim_time() {
     let d = domain();
     let _n = NodeProc::start(d, &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"]);
-    let lines = run_peer(d, &["simtime"], Duration::from_secs(60));
+    let lines = run_peer("rclpy_peer.py", d, &["simtime"], Duration::from_secs(60));
     let s = &lines[0];
     let (lo, hi) = (s["first_clock"].as_i64().unwrap(), s["last_clock"].as_i64().unwrap());
     let stamps = s["stamps"].as_array().unwrap();

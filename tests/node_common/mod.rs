@@ -2,11 +2,12 @@
 //! and a Rust ros2-client peer. Every user must call `common::assert_isolated()` first.
 #![allow(dead_code)]
 
-use flipper_lift::msgs::{Float64, LiftCurve, LiftPrediction};
+use flipper_lift::msgs::{Float64, Header, LiftCurve, LiftPrediction, Time};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
+use serde_json::Value;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -260,4 +261,86 @@ pub fn assert_curve_matches(c: &LiftCurve, m: &flipper_lift::model::Model, refer
     assert!(close(c.alpha_clmax, want.summary.alpha_clmax, 1e-9));
     assert!(close(c.cl_max, want.summary.cl_max, 1e-9));
     assert!(close(c.alpha_full, want.summary.alpha_full, 1e-9));
+}
+
+// ---- Python peers (tests/peers/*.py) printing JSON lines ----
+
+/// Runs the Python peer `script` (tests/peers/) to completion (bounded) and returns its
+/// JSON lines; panics with its output if it fails.
+pub fn run_peer(script: &str, d: u16, args: &[&str], timeout: Duration) -> Vec<Value> {
+    let mut c = common::python();
+    c.arg(common::peer_script(script))
+        .args(args)
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    let mut child = c.spawn().unwrap_or_else(|e| panic!("start {script}: {e}"));
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Ok(Some(_)) = child.try_wait() {
+            break;
+        }
+        if t0.elapsed() > timeout {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().expect("peer output");
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{script} {args:?} failed ({:?}):\nstdout:\n{text}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text.lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("bad JSON line {l}: {e}")))
+        .collect()
+}
+
+/// A JSON number, or NaN for anything else (the peers print non-finite floats as strings).
+pub fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// A peer's JSON prediction (rclpy_peer.py and cyclone_peer.py print the same keys).
+pub fn to_prediction(m: &Value) -> LiftPrediction {
+    let ns = m["stamp_ns"].as_i64().expect("stamp");
+    LiftPrediction {
+        header: Header {
+            stamp: Time::from_nanos(ns),
+            frame_id: m["frame_id"].as_str().unwrap_or("").into(),
+        },
+        flow_speed: f(&m["flow_speed"]),
+        angle_of_attack: f(&m["angle_of_attack"]),
+        lift: f(&m["lift"]),
+        lift_coefficient: f(&m["lift_coefficient"]),
+        stall_fraction: f(&m["stall_fraction"]),
+        stall_margin: f(&m["stall_margin"]),
+        onset_margin: f(&m["onset_margin"]),
+        lift_slope: f(&m["lift_slope"]),
+        validity_number: f(&m["validity_number"]),
+        status: m["status"].as_u64().expect("status") as u8,
+        status_text: m["status_text"].as_str().unwrap_or("").into(),
+    }
+}
+
+/// A peer's JSON lift curve.
+pub fn to_curve(m: &Value) -> LiftCurve {
+    let v = |k: &str| m[k].as_array().expect(k).iter().map(f).collect::<Vec<_>>();
+    LiftCurve {
+        header: Header {
+            stamp: Time::default(),
+            frame_id: m["frame_id"].as_str().unwrap_or("").into(),
+        },
+        reference_speed: f(&m["reference_speed"]),
+        angle_of_attack: v("angle_of_attack"),
+        lift_coefficient: v("lift_coefficient"),
+        stall_fraction: v("stall_fraction"),
+        alpha_onset: f(&m["alpha_onset"]),
+        alpha_clmax: f(&m["alpha_clmax"]),
+        cl_max: f(&m["cl_max"]),
+        alpha_full: f(&m["alpha_full"]),
+    }
 }
