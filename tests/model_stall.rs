@@ -324,7 +324,7 @@ fn invalid_geometry_names_the_parameter() {
             "fluid.kinematic_viscosity",
         ),
         (Box::new(|p| p.stall.calibration_angle = 2.0), "stall.calibration_angle"),
-        // 24 k automatic stations must stay below the 20 000 the per-cycle tables can index
+        // k ≤ 400 keeps the 24 k automatic stations within the 20 000 allowed explicitly
         (Box::new(|p| p.bumps.modes[0].wavenumber = 401), "bumps.wavenumber"),
         (Box::new(|p| p.bumps.modes[0].wavenumber = 0), "bumps.wavenumber"),
         (Box::new(|p| p.numerics.stations = 20001), "numerics.stations"),

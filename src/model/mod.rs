@@ -556,6 +556,8 @@ impl Model {
             (pos, neg * 1.02 + 1e-3)
         };
         let mut bounds = Vec::with_capacity((nodes - 1) * n_st);
+        // per interval and station: whether it or a neighbour has an override (NEAR_BREAK)
+        let mut near_break = Vec::with_capacity((nodes - 1) * n_st);
         for i in 0..nodes - 1 {
             let base = base_of(i);
             let (pos, neg) = stencil_weights(i);
@@ -589,6 +591,7 @@ impl Model {
                         ov = Some(ov.map_or((a, b), |(x, y)| (x.min(a), y.max(b))));
                     }
                 }
+                near_break.push(ov.is_some());
                 if f_lo > 0.0 && ov.is_none() {
                     bounds.push((q_lo, q_hi));
                 } else {
@@ -619,9 +622,7 @@ impl Model {
                         bin.stalled += st.stalled;
                         bin.area += st.area;
                     } else {
-                        let near = [j.saturating_sub(1), j, (j + 1).min(n_st - 1)]
-                            .iter()
-                            .any(|&js| over_index[i * n_st + js] != u32::MAX);
+                        let near = near_break[i * n_st + j];
                         members.push(j as u16 | if near { NEAR_BREAK } else { 0 });
                     }
                 }

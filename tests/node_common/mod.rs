@@ -225,15 +225,8 @@ pub fn assert_matches_library(p: &LiftPrediction, m: &flipper_lift::model::Model
     let e = m.evaluate(p.flow_speed, p.angle_of_attack).expect("valid inputs");
     // same binary code on the same inputs: equal to rounding (1e-9 relative)
     let tol = 1e-9;
-    for (name, got, want) in [
-        ("lift", p.lift, e.lift),
-        ("lift_coefficient", p.lift_coefficient, e.lift_coefficient),
-        ("stall_fraction", p.stall_fraction, e.stall_fraction),
-        ("stall_margin", p.stall_margin, e.stall_margin),
-        ("onset_margin", p.onset_margin, e.onset_margin),
-        ("lift_slope", p.lift_slope, e.lift_slope),
-        ("validity_number", p.validity_number, e.validity_number),
-    ] {
+    let want = flipper_lift::cycle::to_message(&e, 0, "", 0, String::new());
+    for ((name, got), (_, want)) in p.numbers().into_iter().zip(want.numbers()) {
         assert!(close(got, want, tol), "{name}: node {got} vs library {want}");
     }
 }
