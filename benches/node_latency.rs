@@ -13,7 +13,9 @@
 use flipper_lift::msgs::{Float64, LiftPrediction};
 use futures::StreamExt;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
+// ros2-client is built with both backends: the DDS entities are under `dds`
+use ros2_client::dds::{Context, Node, Publisher, Subscription};
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};

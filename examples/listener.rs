@@ -11,7 +11,9 @@
 
 use flipper_lift::msgs::LiftPrediction;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
+// ros2-client is built with both backends: the DDS entities are under `dds`
+use ros2_client::dds::Context;
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 use std::time::{Duration, Instant};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -36,11 +36,11 @@ fn main() -> ExitCode {
     let argv: Vec<String> = std::env::args().collect();
     // `flipper_lift --ros-args ...` (as ros2 run passes it) is the node.
     let result = if argv.get(1).map(|a| a == "--ros-args").unwrap_or(false) {
-        node::run_from_args(&argv[1..])
+        node::run_from_args(&argv[1..]).map_err(anyhow::Error::from)
     } else {
         match Cli::parse().command {
-            None => node::run(node::NodeArgs::default()),
-            Some(Command::Node(a)) => node::run(a),
+            None => node::run(node::NodeArgs::default()).map_err(anyhow::Error::from),
+            Some(Command::Node(a)) => node::run(a).map_err(anyhow::Error::from),
             Some(Command::Curve(a)) => cli::curve::run(a),
             Some(Command::Span(a)) => cli::span::run(a),
             Some(Command::Figures(a)) => cli::figures::run(a),

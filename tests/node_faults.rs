@@ -22,7 +22,7 @@ fn domain() -> u16 {
 
 /// The next prediction on `sub` within `timeout` that satisfies `pred`.
 fn wait_for(
-    sub: &ros2_client::Subscription<LiftPrediction>,
+    sub: &ros2_client::dds::Subscription<LiftPrediction>,
     timeout: Duration,
     pred: impl Fn(&LiftPrediction) -> bool,
 ) -> Option<LiftPrediction> {

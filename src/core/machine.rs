@@ -1,8 +1,8 @@
 //! The node's state machine, pure and synchronous: it takes an [`Event`] (an input sample,
 //! a `/clock` message, a timer tick, a diagnostics tick, a parameter request, a finished
 //! model build, a signal) and returns the [`Action`]s to take (publish, log, build, answer,
-//! exit). It reads no clock (the DDS adapter passes the system time with every event), spawns
-//! nothing and sleeps never; `src/node/` turns DDS samples into events and actions into
+//! exit). It reads no clock (the adapter passes the system time with every event), spawns
+//! nothing and sleeps never; `src/node/` (DDS or Zenoh) turns samples into events and actions into
 //! writes.
 //!
 //! Rules the adapter relies on:
@@ -23,15 +23,14 @@ use super::cycle::{self, Cycle, Input};
 use super::diagnostics::{self, DiagnosticArray, Stats};
 use super::inputs::{joint_position, KinOutcome, KinematicHold, Vec3};
 use super::outputs;
+use super::params::{self, Named, ParamList, SetValue};
 use crate::model::{GeometryError, Model, ModelParams};
 use crate::msgs::{LiftCurve, LiftPrediction, WrenchStamped};
-// the parameter registry of the node and its wire conversions (pure functions); they move
-// under core/ with the parameter rework
+// the parameter registry of the node (pure functions); it moves under core/ with the
+// parameter rework
 use crate::node::params::NodeConfig;
-use crate::node::services;
 use crate::params::decl::InputsMode;
-use ros2_client::parameters::raw;
-use ros2_client::rcl_interfaces::ListParametersResult;
+use crate::params::{ParamKind, ParamSpec, ParamValue};
 use std::collections::VecDeque;
 use std::sync::Arc;
 
@@ -83,7 +82,7 @@ pub enum Event {
     SetParameters {
         ticket: u64,
         atomic: bool,
-        parameters: Vec<(String, raw::ParameterValue)>,
+        parameters: Vec<(String, SetValue)>,
     },
     /// A build started by [`Action::Build`] finished.
     Built(Built),
@@ -109,15 +108,19 @@ pub enum KinSample {
 /// The answer to a parameter request.
 #[derive(Debug, Clone)]
 pub enum Answer {
-    Get(Vec<raw::ParameterValue>),
-    Types(Vec<u8>),
-    List(ListParametersResult),
-    Describe(Vec<raw::ParameterDescriptor>),
-    /// One result per parameter (`set_parameters`), or one for all (`atomic`).
+    /// The values asked for (`None`: no such parameter).
+    Get(Vec<Option<ParamValue>>),
+    /// The types asked for (`None`: no such parameter).
+    Types(Vec<Option<ParamKind>>),
+    List(ParamList),
+    /// The declarations asked for, with the names asked (`None`: no such parameter).
+    Describe(Vec<(String, Option<&'static ParamSpec>)>),
+    /// One result per parameter (`set_parameters`), or one for all (`atomic`): `Ok` or the
+    /// reason of the refusal.
     Set {
         ticket: u64,
         atomic: bool,
-        results: Vec<raw::SetParametersResult>,
+        results: Vec<Result<(), String>>,
     },
 }
 
@@ -132,8 +135,8 @@ pub enum Action {
     /// A `/parameter_events` message of this node at `stamp`.
     ParameterEvent {
         stamp: i64,
-        new: Vec<raw::Parameter>,
-        changed: Vec<raw::Parameter>,
+        new: Vec<Named>,
+        changed: Vec<Named>,
     },
     Log(Level, String),
     /// Run this build off the prediction path and send its result back as [`Event::Built`].
@@ -200,8 +203,8 @@ impl BuildRequest {
 struct Job {
     ticket: u64,
     atomic: bool,
-    steps: VecDeque<Vec<(String, raw::ParameterValue)>>,
-    results: Vec<raw::SetParametersResult>,
+    steps: VecDeque<Vec<(String, SetValue)>>,
+    results: Vec<Result<(), String>>,
     /// The configuration waiting for the build in flight.
     pending: Option<NodeConfig>,
 }
@@ -231,13 +234,6 @@ fn wall_period(cfg: &NodeConfig) -> Option<f64> {
     match cfg.timer_rate() {
         Some(rate) if !cfg.use_sim_time => Some(1.0 / rate.max(1e-3)),
         _ => None,
-    }
-}
-
-fn result(r: Result<(), String>) -> raw::SetParametersResult {
-    raw::SetParametersResult {
-        successful: r.is_ok(),
-        reason: r.err().unwrap_or_default(),
     }
 }
 
@@ -302,7 +298,7 @@ impl NodeCore {
         let now = self.now(system_ns);
         let mut out = vec![Action::ParameterEvent {
             stamp: now,
-            new: services::declared(&self.cfg),
+            new: params::declared(&self.cfg),
             changed: vec![],
         }];
         let c = &self.cfg.curve;
@@ -361,16 +357,12 @@ impl NodeCore {
                 self.stats.reset_window();
                 out.push(Action::Diagnostics(diagnostics::array(now, s)));
             }
-            Event::GetParameters { names } => {
-                out.push(Action::Answer(Answer::Get(services::values(&self.cfg, &names))))
-            }
-            Event::GetParameterTypes { names } => out.push(Action::Answer(Answer::Types(services::types(&names)))),
+            Event::GetParameters { names } => out.push(Action::Answer(Answer::Get(params::values(&self.cfg, &names)))),
+            Event::GetParameterTypes { names } => out.push(Action::Answer(Answer::Types(params::kinds(&names)))),
             Event::ListParameters { prefixes, depth } => {
-                out.push(Action::Answer(Answer::List(services::list(&prefixes, depth))))
+                out.push(Action::Answer(Answer::List(params::list(&prefixes, depth))))
             }
-            Event::DescribeParameters { names } => out.push(Action::Answer(Answer::Describe(
-                names.iter().map(|n| services::describe(n)).collect(),
-            ))),
+            Event::DescribeParameters { names } => out.push(Action::Answer(Answer::Describe(params::describe(&names)))),
             Event::SetParameters {
                 ticket,
                 atomic,
@@ -542,11 +534,11 @@ impl NodeCore {
                 }));
                 continue;
             };
-            let new = match services::check_set(&self.cfg, &step) {
+            let new = match params::check_set(&self.cfg, &step) {
                 Ok(new) => new,
                 Err(e) => {
                     out.push(Action::Log(Level::Warn, format!("parameter change refused: {e}")));
-                    job.results.push(result(Err(e)));
+                    job.results.push(Err(e));
                     continue;
                 }
             };
@@ -574,7 +566,7 @@ impl NodeCore {
                 job.pending = Some(new);
                 return;
             }
-            job.results.push(result(Ok(())));
+            job.results.push(Ok(()));
             self.commit(new, now, out);
         }
     }
@@ -593,7 +585,7 @@ impl NodeCore {
         self.stats.rebuilding = false;
         match b.result {
             Ok((model, curve)) => {
-                job.results.push(result(Ok(())));
+                job.results.push(Ok(()));
                 self.model = model;
                 self.stats.model_generation = b.generation;
                 self.stats.model_error = None;
@@ -606,9 +598,9 @@ impl NodeCore {
                 ));
             }
             Err(e) => {
-                job.results.push(result(Err(format!(
+                job.results.push(Err(format!(
                     "the model could not be built, the previous model is kept: {e}"
-                ))));
+                )));
                 out.push(Action::Log(
                     Level::Error,
                     format!("model rebuild failed, keeping the previous model and parameters: {e}"),
@@ -622,7 +614,7 @@ impl NodeCore {
     /// Puts an accepted configuration in force.
     fn commit(&mut self, new: NodeConfig, now: i64, out: &mut Vec<Action>) {
         let old = std::mem::replace(&mut self.cfg, new);
-        let changed = services::changed(&old, &self.cfg);
+        let changed = params::changed(&old, &self.cfg);
         if changed.is_empty() {
             return;
         }
@@ -633,7 +625,7 @@ impl NodeCore {
             self.cycle.set_config(self.cfg.cycle.clone());
             self.next_sim_tick = None;
         }
-        let names: Vec<&str> = changed.iter().map(|p| p.name.as_str()).collect();
+        let names: Vec<&str> = changed.iter().map(|p| p.0.as_str()).collect();
         out.push(Action::Log(
             Level::Info,
             format!("parameters set: {}", names.join(", ")),
@@ -657,8 +649,6 @@ mod tests {
     use super::*;
     use crate::core::cycle::test_support::MS;
     use crate::model::Mount;
-    use crate::node::services::to_raw;
-    use crate::params::ParamValue;
 
     const S: i64 = 1_000 * MS;
 
@@ -723,7 +713,7 @@ mod tests {
     }
 
     fn set(c: &mut NodeCore, ticket: u64, atomic: bool, ps: &[(&str, ParamValue)], t: i64) -> Vec<Action> {
-        let parameters = ps.iter().map(|(n, v)| (n.to_string(), to_raw(Some(v)))).collect();
+        let parameters = ps.iter().map(|(n, v)| (n.to_string(), Ok(v.clone()))).collect();
         c.handle(
             Event::SetParameters {
                 ticket,
@@ -743,7 +733,10 @@ mod tests {
             })
             .collect();
         assert_eq!(answers.len(), 1, "one answer: {actions:?}");
-        answers[0].iter().map(|r| (r.successful, r.reason.clone())).collect()
+        answers[0]
+            .iter()
+            .map(|r| (r.is_ok(), r.clone().err().unwrap_or_default()))
+            .collect()
     }
 
     fn take_build(actions: Vec<Action>) -> BuildRequest {
@@ -1104,7 +1097,7 @@ mod tests {
             panic!()
         };
         assert_eq!(changed.len(), 1);
-        assert_eq!(changed[0].name, "inputs.timeout");
+        assert_eq!(changed[0].0, "inputs.timeout");
         assert_eq!(set_results(&a), [(true, String::new())]);
         assert_eq!(double(&c, "inputs.timeout"), 2.0);
         // to timer mode: the adapter is told to start its timer
@@ -1267,8 +1260,7 @@ mod tests {
         let Action::Answer(Answer::Get(v)) = &a[0] else {
             panic!("{a:?}")
         };
-        assert_eq!((v[0].ptype, v[0].double_value), (raw::ParameterType::DOUBLE, 0.5));
-        assert_eq!(v[1].ptype, raw::ParameterType::NOT_SET);
+        assert_eq!(v[..], [Some(ParamValue::Double(0.5)), None]);
         let a = c.handle(
             Event::DescribeParameters {
                 names: vec!["wing.semi_span".into()],
@@ -1278,7 +1270,8 @@ mod tests {
         let Action::Answer(Answer::Describe(d)) = &a[0] else {
             panic!()
         };
-        assert!(d[0].description.contains("[m]"));
+        assert_eq!(d[0].0, "wing.semi_span");
+        assert_eq!(d[0].1.map(|s| s.unit), Some("m"));
     }
 
     mod random_sets {

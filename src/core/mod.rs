@@ -4,6 +4,7 @@
 //! - [`outputs`]: `LiftPrediction`, `WrenchStamped` and `LiftCurve` from model results.
 //! - [`inputs`]: the flow at the fin from kinematic inputs (vehicle motion, current, deflection).
 //! - [`diagnostics`]: the node's `/diagnostics` status from what it counted.
+//! - [`params`]: the parameter services' requests and answers, middleware-neutral.
 //! - [`machine`]: the node's state machine (events in, actions out) under the DDS adapter
 //!   of [`crate::node`].
 
@@ -12,3 +13,4 @@ pub mod diagnostics;
 pub mod inputs;
 pub mod machine;
 pub mod outputs;
+pub mod params;

@@ -9,7 +9,7 @@
 //! specific rule wins, then the plain `--log-level LEVEL`, then INFO. The time is the
 //! system time, as rcutils uses for the console even under sim time.
 
-use anyhow::bail;
+use super::error::NodeError;
 
 /// rcutils' default `RCUTILS_CONSOLE_OUTPUT_FORMAT`.
 pub const DEFAULT_FORMAT: &str = "[{severity}] [{time}] [{name}]: {message}";
@@ -37,14 +37,18 @@ impl Severity {
     }
 
     /// A `--log-level` value (any case, as rcutils_logging_severity_level_from_string).
-    pub fn parse(s: &str) -> anyhow::Result<Self> {
+    pub fn parse(s: &str) -> Result<Self, NodeError> {
         Ok(match s.trim().to_ascii_lowercase().as_str() {
             "debug" => Severity::Debug,
             "info" => Severity::Info,
             "warn" | "warning" => Severity::Warn,
             "error" => Severity::Error,
             "fatal" => Severity::Fatal,
-            _ => bail!("--log-level {s}: not a log level (debug, info, warn, error, fatal)"),
+            _ => {
+                return Err(NodeError::LogLevel(format!(
+                    "--log-level {s}: not a log level (debug, info, warn, error, fatal)"
+                )))
+            }
         })
     }
 }
@@ -65,7 +69,7 @@ pub struct Console {
 impl Console {
     /// For node `fqn`, with the `--log-level` values in command-line order and the value of
     /// `RCUTILS_CONSOLE_OUTPUT_FORMAT` (unset or empty: the default).
-    pub fn new(fqn: &str, log_levels: &[String], format: Option<&str>) -> anyhow::Result<Self> {
+    pub fn new(fqn: &str, log_levels: &[String], format: Option<&str>) -> Result<Self, NodeError> {
         let name = logger_name(fqn);
         let mut default = Severity::Info;
         // (rule's name length, level) of the most specific rule covering this logger

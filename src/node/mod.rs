@@ -1,18 +1,22 @@
 //! The ROS 2 node: the DDS adapter (endpoints, QoS, parameter services, timers, signals)
-//! over the pure node core [`crate::core::machine`], on ros2-client/RustDDS. DDS samples
-//! become core events and the core's actions become writes; all timing and parameter
-//! logic is in the core. See the README for topics, parameters, QoS and status values.
+//! over the pure node core [`crate::core::machine`], on ros2-client/RustDDS, and beside it
+//! the Zenoh adapter [`zenoh`] (rmw_zenoh's wire format), chosen with
+//! `RMW_IMPLEMENTATION=rmw_zenoh_cpp`. Samples become core events and the core's actions
+//! become writes; all timing and parameter logic is in the core. See the README for topics,
+//! parameters, QoS and status values.
 //!
 //! Submodules: [`args`] (ROS arguments, names, remapping), [`params`] (the node's
 //! parameters), [`services`] (parameter wire conversions), [`qos`], [`clock`] (the system
-//! clock), [`console`] (rcutils' console lines); the run loop is here.
+//! clock), [`console`] (rcutils' console lines), [`error`]; the DDS run loop is here.
 
 pub mod args;
 pub mod clock;
 pub mod console;
+pub mod error;
 pub mod params;
 pub mod qos;
 pub mod services;
+pub mod zenoh;
 
 /// The diagnostics status, now in [`crate::core::diagnostics`].
 pub use crate::core::diagnostics;
@@ -24,20 +28,18 @@ use crate::msgs::{
     Clock as ClockMsg, Float64, JointState, LiftCurve, LiftPrediction, TwistStamped, Vector3Stamped, WrenchStamped,
 };
 use crate::params::decl::InputsMode;
-use anyhow::{anyhow, Context as _};
 use args::RosArgs;
 use clock::system_now;
 use diagnostics::DiagnosticArray;
+pub use error::NodeError;
 use futures::StreamExt;
 use params::NodeConfig;
+use ros2_client::dds::{Context, Node, Publisher, Server, ServiceMapping, Subscription};
 use ros2_client::log::LogLevel;
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces as rcl;
 use ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
-use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, RmwRequestId, Server, ServiceMapping,
-    ServiceTypeName, Subscription,
-};
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, RmwRequestId, ServiceTypeName};
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -50,8 +52,9 @@ pub struct NodeArgs {
     pub ros_args: Vec<String>,
 }
 
-/// Runs the node until SIGINT or SIGTERM.
-pub fn run(args: NodeArgs) -> anyhow::Result<()> {
+/// Runs the node until SIGINT or SIGTERM, on Zenoh when `RMW_IMPLEMENTATION=rmw_zenoh_cpp`
+/// ([`zenoh::chosen`]), on DDS otherwise.
+pub fn run(args: NodeArgs) -> Result<(), NodeError> {
     let ros = RosArgs::parse(&args.ros_args)?;
     // a bad --log-level is refused before the model is built
     let console = console::Console::new(&ros.fqn(), &ros.log_levels, None)?;
@@ -77,12 +80,19 @@ pub fn run(args: NodeArgs) -> anyhow::Result<()> {
         .worker_threads(2)
         .enable_all()
         .build()
-        .context("cannot start the async runtime")?;
-    rt.block_on(run_node(ros, config))
+        .map_err(|source| NodeError::Io {
+            what: "cannot start the async runtime",
+            source,
+        })?;
+    if zenoh::chosen(std::env::var("RMW_IMPLEMENTATION").ok().as_deref()) {
+        rt.block_on(zenoh::run_node(ros, config))
+    } else {
+        rt.block_on(run_node(ros, config))
+    }
 }
 
 /// Runs the node from raw arguments starting at `--ros-args`.
-pub fn run_from_args(args: &[String]) -> anyhow::Result<()> {
+pub fn run_from_args(args: &[String]) -> Result<(), NodeError> {
     run(NodeArgs {
         ros_args: args.to_vec(),
     })
@@ -99,14 +109,18 @@ impl DdsEnv {
     /// From `ROS_DOMAIN_ID` (default 0), `ROS_AUTOMATIC_DISCOVERY_RANGE` (LOCALHOST or OFF
     /// restrict RustDDS to 127.0.0.1) and `ROS_LOCALHOST_ONLY=1` (used when the range is
     /// unset, as in Jazzy).
-    pub fn from_vars(domain: Option<&str>, range: Option<&str>, localhost_only: Option<&str>) -> anyhow::Result<Self> {
+    pub fn from_vars(
+        domain: Option<&str>,
+        range: Option<&str>,
+        localhost_only: Option<&str>,
+    ) -> Result<Self, NodeError> {
         let domain_id = match domain.map(str::trim).filter(|s| !s.is_empty()) {
             None => 0,
             Some(s) => s
                 .parse::<u16>()
                 .ok()
                 .filter(|d| *d <= 232)
-                .ok_or_else(|| anyhow!("ROS_DOMAIN_ID='{s}' is not a domain id (0..232)"))?,
+                .ok_or_else(|| NodeError::Env(format!("ROS_DOMAIN_ID='{s}' is not a domain id (0..232)")))?,
         };
         let range = range.map(str::trim).filter(|s| !s.is_empty());
         let localhost_only = match range {
@@ -119,7 +133,8 @@ impl DdsEnv {
         })
     }
 
-    fn from_env() -> anyhow::Result<Self> {
+    /// From the process environment.
+    pub fn from_env() -> Result<Self, NodeError> {
         let v = |k: &str| std::env::var(k).ok();
         Self::from_vars(
             v("ROS_DOMAIN_ID").as_deref(),
@@ -129,8 +144,17 @@ impl DdsEnv {
     }
 }
 
-fn dds<T, E: std::fmt::Debug>(r: Result<T, E>, what: &str) -> anyhow::Result<T> {
-    r.map_err(|e| anyhow!("{what}: {e:?}"))
+fn dds<T, E: std::fmt::Debug>(r: Result<T, E>, what: &str) -> Result<T, NodeError> {
+    r.map_err(|e| NodeError::middleware(what, e))
+}
+
+/// The console severity and the /rosout level of a core log level (both adapters).
+pub(crate) fn severity(level: Level) -> (console::Severity, LogLevel) {
+    match level {
+        Level::Error => (console::Severity::Error, LogLevel::Error),
+        Level::Warn => (console::Severity::Warn, LogLevel::Warn),
+        Level::Info => (console::Severity::Info, LogLevel::Info),
+    }
 }
 
 /// Logs to /rosout and stderr (rcutils' console form), above the `--log-level` threshold.
@@ -141,11 +165,7 @@ struct Log {
 
 impl Log {
     fn log(&self, level: Level, stamp: i64, msg: &str) {
-        let (sev, level) = match level {
-            Level::Error => (console::Severity::Error, LogLevel::Error),
-            Level::Warn => (console::Severity::Warn, LogLevel::Warn),
-            Level::Info => (console::Severity::Info, LogLevel::Info),
-        };
+        let (sev, level) = severity(level);
         if !self.console.enabled(sev) {
             return;
         }
@@ -189,7 +209,7 @@ struct ParamServers {
     describe: Srv<rcl::DescribeParametersRequest, rcl::DescribeParametersResponse>,
 }
 
-fn param_servers(node: &mut Node, fqn: &str) -> anyhow::Result<ParamServers> {
+fn param_servers(node: &mut Node, fqn: &str) -> Result<ParamServers, NodeError> {
     let q = qos::service();
     macro_rules! srv {
         ($name:literal, $ty:literal) => {
@@ -274,39 +294,99 @@ async fn answer(
             _,
         ) => match waiting.remove(&ticket) {
             Some(id) if atomic => {
-                let result = results.into_iter().next().unwrap_or(raw::SetParametersResult {
-                    successful: true,
-                    reason: String::new(),
-                });
-                let r = rcl::SetParametersAtomicallyResponse { result };
+                let r = rcl::SetParametersAtomicallyResponse {
+                    result: services::set_result_atomic(results),
+                };
                 servers.set_atomic.async_send_response(id, r).await
             }
             Some(id) => {
-                let r = rcl::SetParametersResponse { results };
+                let r = rcl::SetParametersResponse {
+                    results: services::set_results(results),
+                };
                 servers.set.async_send_response(id, r).await
             }
             None => Ok(()),
         },
-        (Answer::Get(values), Some(id)) => {
-            let r = rcl::GetParametersResponse { values };
+        (Answer::Get(v), Some(id)) => {
+            let r = rcl::GetParametersResponse {
+                values: services::values(&v),
+            };
             servers.get.async_send_response(id, r).await
         }
-        (Answer::Types(values), Some(id)) => {
-            let r = rcl::GetParameterTypesResponse { values };
+        (Answer::Types(k), Some(id)) => {
+            let r = rcl::GetParameterTypesResponse {
+                values: services::types(&k),
+            };
             servers.types.async_send_response(id, r).await
         }
-        (Answer::List(result), Some(id)) => {
-            let r = rcl::ListParametersResponse { result };
+        (Answer::List(l), Some(id)) => {
+            let r = rcl::ListParametersResponse {
+                result: services::list(l),
+            };
             servers.list.async_send_response(id, r).await
         }
-        (Answer::Describe(values), Some(id)) => {
-            let r = rcl::DescribeParametersResponse { values };
+        (Answer::Describe(d), Some(id)) => {
+            let r = rcl::DescribeParametersResponse {
+                values: services::descriptors(&d),
+            };
             servers.describe.async_send_response(id, r).await
         }
         (_, None) => Ok(()),
     };
 }
 
+/// The run-loop state both adapters share: the core, the system-time timer of timer mode
+/// and the channel builds report back on.
+pub(crate) struct Driver {
+    pub core: NodeCore,
+    /// The timer's period (s), if the core runs one; `timer` ticks only then.
+    pub period: Option<f64>,
+    pub timer: tokio::time::Interval,
+    build_tx: tokio::sync::mpsc::UnboundedSender<Built>,
+}
+
+impl Driver {
+    /// The driver of `core` and the receiver of its finished builds.
+    pub fn new(core: NodeCore) -> (Self, tokio::sync::mpsc::UnboundedReceiver<Built>) {
+        let (build_tx, build_rx) = tokio::sync::mpsc::unbounded_channel();
+        let period = core.wall_timer_period();
+        let d = Driver {
+            core,
+            period,
+            timer: wall_timer(period),
+            build_tx,
+        };
+        (d, build_rx)
+    }
+
+    /// Hands `event` to the core at the system time (timing a prediction), starts builds
+    /// and resets the timer as it says, and returns the event's ROS time, whether to exit,
+    /// and the actions left to the adapter (writes, logs, answers) in order.
+    pub fn step(&mut self, event: Event) -> (i64, bool, Vec<Action>) {
+        let sys = system_now();
+        let t0 = Instant::now();
+        let actions = self.core.handle(event, sys);
+        if actions.iter().any(|a| matches!(a, Action::Prediction(_))) {
+            self.core.record_cycle_time(t0.elapsed().as_secs_f64());
+        }
+        let mut exit = false;
+        let mut rest = Vec::with_capacity(actions.len());
+        for a in actions {
+            match a {
+                Action::Build(req) => spawn_build(req, self.build_tx.clone()),
+                Action::WallTimer(p) => {
+                    self.period = p;
+                    self.timer = wall_timer(p);
+                }
+                Action::Exit => exit = true,
+                other => rest.push(other),
+            }
+        }
+        (self.core.now(sys), exit, rest)
+    }
+}
+
+/// The system-time timer of timer mode (1 s, unused, when there is none).
 fn wall_timer(period: Option<f64>) -> tokio::time::Interval {
     let mut t = tokio::time::interval(Duration::from_secs_f64(period.unwrap_or(1.0)));
     t.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -461,7 +541,7 @@ impl InputWatch {
 
 /// Creates the participant, the node and every endpoint (names resolved with `ros`'s
 /// remappings, QoS from `config`).
-fn endpoints(ros: &RosArgs, env: &DdsEnv, config: &NodeConfig) -> anyhow::Result<Endpoints> {
+fn endpoints(ros: &RosArgs, env: &DdsEnv, config: &NodeConfig) -> Result<Endpoints, NodeError> {
     let mut builder = rustdds::DomainParticipantBuilder::new(env.domain_id);
     if env.localhost_only {
         builder = builder.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
@@ -511,7 +591,7 @@ fn endpoints(ros: &RosArgs, env: &DdsEnv, config: &NodeConfig) -> anyhow::Result
     let mut input = |node: &mut Node, name: &'static str, pkg: &str, ty: &str| {
         let (t, n) = topic(node, name, pkg, ty, &in_q)?;
         names.push((name, n));
-        anyhow::Ok(t)
+        Ok::<_, NodeError>(t)
     };
     let inputs = match config.inputs_mode {
         InputsMode::Scalar => {
@@ -576,11 +656,10 @@ fn endpoints(ros: &RosArgs, env: &DdsEnv, config: &NodeConfig) -> anyhow::Result
     })
 }
 
-async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
+async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
     let env = DdsEnv::from_env()?;
     // The first model is built before the node appears (about a second on the defaults).
-    let model =
-        Arc::new(Model::new(&config.model).map_err(|e| anyhow!("cannot build the model from the parameters: {e}"))?);
+    let model = Arc::new(Model::new(&config.model)?);
 
     let Endpoints {
         mut node,
@@ -595,19 +674,23 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let spinner = dds(node.spinner(), "cannot create the spinner")?;
     let spin_task = tokio::spawn(spinner.spin());
 
-    let (build_tx, mut build_rx) = tokio::sync::mpsc::unbounded_channel::<Built>();
-    let mut core = NodeCore::new(config, model, &fqn);
+    let (mut driver, mut build_rx) = Driver::new(NodeCore::new(config, model, &fqn));
     let now = system_now();
-    for a in core.start(now) {
-        w.write(a, core.now(now));
+    for a in driver.core.start(now) {
+        w.write(a, driver.core.now(now));
     }
     w.log.log(
         Level::Info,
-        core.now(system_now()),
+        driver.core.now(system_now()),
         &format!(
-            "{fqn} ready on domain {}{}: {topics}",
+            "{fqn} ready on domain {}{} (DDS: RustDDS{}): {topics}",
             env.domain_id,
-            if env.localhost_only { " (localhost only)" } else { "" }
+            if env.localhost_only { " (localhost only)" } else { "" },
+            if env.localhost_only {
+                ", 127.0.0.1"
+            } else {
+                ", every interface"
+            }
         ),
     );
 
@@ -621,13 +704,8 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let describe_s = servers.describe.receive_request_stream();
     futures::pin_mut!(clock_stream, get_s, types_s, set_s, set_atomic_s, list_s, describe_s);
 
-    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
-        .context("cannot install the SIGTERM handler")?;
-    let mut sigint = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt())
-        .context("cannot install the SIGINT handler")?;
+    let (mut sigterm, mut sigint) = signals()?;
 
-    let mut period = core.wall_timer_period();
-    let mut timer = wall_timer(period);
     let mut diag_timer = tokio::time::interval(Duration::from_secs(1));
     diag_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut window_start = Instant::now();
@@ -638,7 +716,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let set_event = |ticket: u64, atomic: bool, req: rcl::SetParametersRequest| Event::SetParameters {
         ticket,
         atomic,
-        parameters: req.parameter.into_iter().map(|p| (p.name, p.value)).collect(),
+        parameters: services::set_request(req.parameter),
     };
 
     loop {
@@ -648,7 +726,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
             biased;
             Some(Ok((m, _))) = clock_stream.next() => Event::Clock { ns: m.clock.to_nanos() },
             Some(e) = input_events.next() => e,
-            _ = timer.tick(), if period.is_some() => Event::Tick,
+            _ = driver.timer.tick(), if driver.period.is_some() => Event::Tick,
             _ = diag_timer.tick() => {
                 let window = window_start.elapsed().as_secs_f64();
                 window_start = Instant::now();
@@ -668,22 +746,9 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
             _ = sigterm.recv() => Event::Signal("SIGTERM"),
             _ = sigint.recv() => Event::Signal("SIGINT"),
         };
-        let sys = system_now();
-        let t0 = Instant::now();
-        let actions = core.handle(event, sys);
-        if actions.iter().any(|a| matches!(a, Action::Prediction(_))) {
-            core.record_cycle_time(t0.elapsed().as_secs_f64());
-        }
-        let now = core.now(sys);
-        let mut exit = false;
+        let (now, exit, actions) = driver.step(event);
         for a in actions {
             match a {
-                Action::Build(req) => spawn_build(req, build_tx.clone()),
-                Action::WallTimer(p) => {
-                    period = p;
-                    timer = wall_timer(p);
-                }
-                Action::Exit => exit = true,
                 Action::Answer(a) => answer(&servers, a, &mut reply_to, &mut waiting).await,
                 other => w.write(other, now),
             }
@@ -696,6 +761,16 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let _ = tokio::time::timeout(Duration::from_secs(1), spin_task).await;
     drop(node);
     Ok(())
+}
+
+/// SIGTERM and SIGINT as streams (both adapters).
+pub(crate) fn signals() -> Result<(tokio::signal::unix::Signal, tokio::signal::unix::Signal), NodeError> {
+    use tokio::signal::unix::{signal, SignalKind};
+    let io = |what| move |source| NodeError::Io { what, source };
+    Ok((
+        signal(SignalKind::terminate()).map_err(io("cannot install the SIGTERM handler"))?,
+        signal(SignalKind::interrupt()).map_err(io("cannot install the SIGINT handler"))?,
+    ))
 }
 
 #[cfg(test)]

@@ -1,9 +1,11 @@
-//! The six `rcl_interfaces` parameter services, served by the node itself (ros2-client's
-//! own services answer `describe_parameters` without descriptions or ranges and cannot
-//! validate a whole geometry), with conversions between the wire types and
-//! [`ParamValue`].
+//! The six `rcl_interfaces` parameter services' wire forms, shared by the DDS and the
+//! Zenoh adapter (ros2-client's `rcl_interfaces` types are the same on both): conversions
+//! between the wire types and the core's ([`crate::core::params`], [`ParamValue`]). The
+//! node serves the services itself (ros2-client's own services answer
+//! `describe_parameters` without descriptions or ranges and cannot validate a whole
+//! geometry).
 
-use super::params::{all_specs, spec, NodeConfig, READ_ONLY};
+use crate::core::params::{Named, ParamList, SetValue};
 use crate::params::{ParamKind, ParamSpec, ParamValue};
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces::ListParametersResult;
@@ -94,22 +96,21 @@ fn type_code(k: ParamKind) -> u8 {
     }
 }
 
-/// The descriptor of a parameter: description (with unit), choices, range, read-only.
-pub fn describe(name: &str) -> raw::ParameterDescriptor {
-    let Some(s) = spec(name) else {
-        return raw::ParameterDescriptor {
-            name: name.to_string(),
-            r#type: raw::ParameterType::NOT_SET,
-            description: "unknown parameter".into(),
-            additional_constraints: String::new(),
-            read_only: true,
-            dynamic_typing: false,
-            floating_point_range: vec![],
-            integer_range: vec![],
-        };
-    };
-    descriptor(s)
+/// The descriptor of a name that is no parameter.
+fn unknown(name: &str) -> raw::ParameterDescriptor {
+    raw::ParameterDescriptor {
+        name: name.to_string(),
+        r#type: raw::ParameterType::NOT_SET,
+        description: "unknown parameter".into(),
+        additional_constraints: String::new(),
+        read_only: true,
+        dynamic_typing: false,
+        floating_point_range: vec![],
+        integer_range: vec![],
+    }
 }
+
+/// The descriptor of a parameter: description (with unit), choices, range, read-only.
 
 fn descriptor(s: &ParamSpec) -> raw::ParameterDescriptor {
     let description = if s.unit.is_empty() {
@@ -151,92 +152,72 @@ fn descriptor(s: &ParamSpec) -> raw::ParameterDescriptor {
     }
 }
 
-/// The type codes of `names` (NOT_SET for unknown names).
-pub fn types(names: &[String]) -> Vec<u8> {
-    names
+/// The type codes of `kinds` (NOT_SET for unknown names).
+pub fn types(kinds: &[Option<ParamKind>]) -> Vec<u8> {
+    kinds
         .iter()
-        .map(|n| spec(n).map(|s| type_code(s.kind)).unwrap_or(0))
+        .map(|k| k.map(type_code).unwrap_or(raw::ParameterType::NOT_SET))
         .collect()
 }
 
-/// The values of `names` (NOT_SET for unknown names).
-pub fn values(cfg: &NodeConfig, names: &[String]) -> Vec<raw::ParameterValue> {
-    names.iter().map(|n| to_raw(cfg.get(n).as_ref())).collect()
+/// The wire values of `values` (NOT_SET for `None`).
+pub fn values(values: &[Option<ParamValue>]) -> Vec<raw::ParameterValue> {
+    values.iter().map(|v| to_raw(v.as_ref())).collect()
 }
 
-/// `list_parameters` with rclcpp's semantics (prefixes, depth).
-pub fn list(prefixes: &[String], depth: u64) -> ListParametersResult {
-    let within = |s: &str| depth == 0 || (s.matches('.').count() as u64) < depth;
-    let mut names = Vec::new();
-    let mut out_prefixes: Vec<String> = Vec::new();
-    for s in all_specs() {
-        let name = s.name;
-        let all = prefixes.is_empty() && within(name);
-        let pm = prefixes.iter().any(|p| {
-            name == p
-                || name
-                    .strip_prefix(p.as_str())
-                    .and_then(|r| r.strip_prefix('.'))
-                    .is_some_and(|r| within(&format!(".{r}")))
-        });
-        if all || pm {
-            names.push(name.to_string());
-            if let Some((ns, _)) = name.rsplit_once('.') {
-                if !out_prefixes.iter().any(|p| p == ns) {
-                    out_prefixes.push(ns.to_string());
-                }
-            }
-        }
-    }
+/// The wire form of a `list_parameters` answer.
+pub fn list(l: ParamList) -> ListParametersResult {
     ListParametersResult {
-        names,
-        prefixes: out_prefixes,
+        names: l.names,
+        prefixes: l.prefixes,
     }
 }
 
-/// Checks a requested change and returns the new configuration, or the reason of the
-/// refusal (read-only, undeclared, wrong type, out of range, invalid geometry).
-pub fn check_set(cfg: &NodeConfig, params: &[(String, raw::ParameterValue)]) -> Result<NodeConfig, String> {
-    let mut a = Vec::new();
-    for (n, v) in params {
-        if spec(n).is_none() {
-            return Err(format!("parameter '{n}' is not declared by flipper_lift"));
-        }
-        let pv = from_raw(n, v)?;
-        if READ_ONLY.contains(&n.as_str()) {
-            if cfg.get(n).as_ref() == Some(&pv) {
-                continue;
-            }
-            return Err(format!(
-                "parameter '{n}' is read-only: it shapes DDS endpoints and is set at start (--ros-args -p {n}:=...)"
-            ));
-        }
-        a.push((n.clone(), pv));
-    }
-    cfg.with(&a).map_err(|e| e.to_string())
+/// The descriptors of a `describe_parameters` answer.
+pub fn descriptors(d: &[(String, Option<&'static ParamSpec>)]) -> Vec<raw::ParameterDescriptor> {
+    d.iter()
+        .map(|(n, s)| s.map_or_else(|| unknown(n), descriptor))
+        .collect()
 }
 
-/// The parameters whose values differ between `old` and `new`, with their new values: the
-/// `changed_parameters` of a `/parameter_events` message.
-pub fn changed(old: &NodeConfig, new: &NodeConfig) -> Vec<raw::Parameter> {
-    all_specs()
-        .filter_map(|s| {
-            let v = new.get(s.name);
-            (v != old.get(s.name)).then(|| raw::Parameter {
-                name: s.name.to_string(),
-                value: to_raw(v.as_ref()),
-            })
+/// A `set_parameters` request's parameters as the core takes them.
+pub fn set_request(parameters: Vec<raw::Parameter>) -> Vec<(String, SetValue)> {
+    parameters
+        .into_iter()
+        .map(|p| {
+            let v = from_raw(&p.name, &p.value);
+            (p.name, v)
         })
         .collect()
 }
 
-/// Every parameter with its value: the `new_parameters` of the event published at start
-/// (rclcpp publishes one for each parameter it declares).
-pub fn declared(cfg: &NodeConfig) -> Vec<raw::Parameter> {
-    all_specs()
-        .map(|s| raw::Parameter {
-            name: s.name.to_string(),
-            value: to_raw(cfg.get(s.name).as_ref()),
+/// The wire results of a set (`Ok` or the reason of the refusal).
+pub fn set_results(results: Vec<Result<(), String>>) -> Vec<raw::SetParametersResult> {
+    results
+        .into_iter()
+        .map(|r| raw::SetParametersResult {
+            successful: r.is_ok(),
+            reason: r.err().unwrap_or_default(),
+        })
+        .collect()
+}
+
+/// The one wire result of an atomic set (success if the core sent none).
+pub fn set_result_atomic(results: Vec<Result<(), String>>) -> raw::SetParametersResult {
+    set_results(results)
+        .into_iter()
+        .next()
+        .unwrap_or(raw::SetParametersResult {
+            successful: true,
+            reason: String::new(),
+        })
+}
+
+fn parameters(p: Vec<Named>) -> Vec<raw::Parameter> {
+    p.into_iter()
+        .map(|(name, v)| raw::Parameter {
+            name,
+            value: to_raw(v.as_ref()),
         })
         .collect()
 }
@@ -245,14 +226,14 @@ pub fn declared(cfg: &NodeConfig) -> Vec<raw::Parameter> {
 pub fn event(
     node: &str,
     stamp_ns: i64,
-    new_parameters: Vec<raw::Parameter>,
-    changed_parameters: Vec<raw::Parameter>,
+    new_parameters: Vec<Named>,
+    changed_parameters: Vec<Named>,
 ) -> raw::ParameterEvent {
     raw::ParameterEvent {
         stamp: ros2_client::builtin_interfaces::Time::from_nanos(stamp_ns),
         node: node.to_string(),
-        new_parameters,
-        changed_parameters,
+        new_parameters: parameters(new_parameters),
+        changed_parameters: parameters(changed_parameters),
         deleted_parameters: vec![],
     }
 }
@@ -260,108 +241,54 @@ pub fn event(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn changed_lists_exactly_the_parameters_that_differ() {
-        let c = NodeConfig::default();
-        assert!(changed(&c, &c).is_empty());
-        let v = |p: ParamValue| to_raw(Some(&p));
-        let n = check_set(
-            &c,
-            &[
-                ("bumps.amplitude".into(), v(ParamValue::Double(0.0))),
-                ("cycle.rate_hz".into(), v(ParamValue::Double(25.0))),
-                // unchanged value: not an event
-                ("wing.semi_span".into(), to_raw(c.get("wing.semi_span").as_ref())),
-            ],
-        )
-        .unwrap();
-        let ch = changed(&c, &n);
-        let names: Vec<&str> = ch.iter().map(|p| p.name.as_str()).collect();
-        assert_eq!(names, ["bumps.amplitude", "cycle.rate_hz"]);
-        assert_eq!(ch[0].value.ptype, raw::ParameterType::DOUBLE);
-        assert_eq!(ch[0].value.double_value.to_bits(), 0.0f64.to_bits()); // the value set, exactly
-        assert_eq!(ch[1].value.double_value.to_bits(), 25.0f64.to_bits());
-        assert_eq!(declared(&c).len(), all_specs().count());
-    }
+    use crate::node::params::spec;
 
     #[test]
     fn describe_has_description_unit_and_range() {
-        let d = describe("wing.semi_span");
-        assert!(d.description.contains("[m]"), "{}", d.description);
-        assert_eq!(d.floating_point_range.len(), 1);
-        assert_eq!(describe("bumps.wavenumber").integer_range.len(), 1);
-        assert!(describe("inputs.reliability").read_only);
-        assert!(describe("stall.calibration_mode")
+        let d = |n: &str| descriptors(&[(n.to_string(), spec(n))]).remove(0);
+        let w = d("wing.semi_span");
+        assert!(w.description.contains("[m]"), "{}", w.description);
+        assert_eq!(w.floating_point_range.len(), 1);
+        assert_eq!(d("bumps.wavenumber").integer_range.len(), 1);
+        assert!(d("inputs.reliability").read_only);
+        assert!(d("stall.calibration_mode")
             .additional_constraints
             .contains("fixed_speed"));
-        let d = describe("wing.chord_table.span_fraction");
-        assert_eq!(d.r#type, raw::ParameterType::DOUBLE_ARRAY);
-        assert_eq!(d.r#type, 8); // rcl_interfaces/ParameterType PARAMETER_DOUBLE_ARRAY
+        let t = d("wing.chord_table.span_fraction");
+        assert_eq!(t.r#type, raw::ParameterType::DOUBLE_ARRAY);
+        assert_eq!(t.r#type, 8); // rcl_interfaces/ParameterType PARAMETER_DOUBLE_ARRAY
         assert_eq!(
-            (d.floating_point_range[0].from_value, d.floating_point_range[0].to_value),
+            (t.floating_point_range[0].from_value, t.floating_point_range[0].to_value),
             (0.0, 1.0)
         );
-    }
-
-    #[test]
-    fn double_arrays_cross_the_wire() {
-        let c = NodeConfig::default();
-        let table = [0.0, 0.3, 1.0];
-        let mut w = to_raw(Some(&ParamValue::DoubleArray(table.to_vec())));
-        assert_eq!(w.ptype, 8);
-        assert_eq!(w.double_array, table);
-        let n = check_set(
-            &c,
-            &[
-                (
-                    "wing.planform".into(),
-                    to_raw(Some(&ParamValue::String("table".into()))),
-                ),
-                ("wing.chord_table.span_fraction".into(), w.clone()),
-                (
-                    "wing.chord_table.chord_fraction".into(),
-                    to_raw(Some(&ParamValue::DoubleArray(vec![1.0, 0.9, 0.3]))),
-                ),
-            ],
-        )
-        .unwrap();
-        assert_eq!(n.model.wing.chord_table.span_fraction, table);
-        let got = values(&n, &["wing.chord_table.span_fraction".to_string()]);
-        assert_eq!(got[0].ptype, 8);
-        assert_eq!(got[0].double_array, table);
-        // the change is an event carrying the array
-        let ch = changed(&c, &n);
-        let e = ch
-            .iter()
-            .find(|p| p.name == "wing.chord_table.span_fraction")
-            .expect("event");
-        assert_eq!(e.value.double_array, table);
-        // a double array element out of range is refused with the name
-        w.double_array = vec![0.0, 2.0];
-        let e = check_set(&c, &[("wing.chord_table.span_fraction".into(), w)]).unwrap_err();
-        assert!(
-            e.contains("wing.chord_table.span_fraction") && e.contains("out of range"),
-            "{e}"
+        let u = d("nope");
+        assert_eq!(
+            (u.r#type, u.description.as_str()),
+            (raw::ParameterType::NOT_SET, "unknown parameter")
         );
-        // a byte array is refused with the name
-        let mut b = to_raw(None);
-        b.ptype = raw::ParameterType::BYTE_ARRAY;
-        let e = check_set(&c, &[("wing.semi_span".into(), b)]).unwrap_err();
-        assert!(e.contains("wing.semi_span"), "{e}");
     }
 
     #[test]
-    fn set_checks() {
-        let c = NodeConfig::default();
-        let v = |p: &ParamValue| to_raw(Some(p));
-        assert!(check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::Double(2.0)))]).is_ok());
-        let e = check_set(&c, &[("wing.semi_span".into(), v(&ParamValue::String("x".into())))]).unwrap_err();
-        assert!(e.contains("type"), "{e}");
-        let e = check_set(&c, &[("output.depth".into(), v(&ParamValue::Integer(3)))]).unwrap_err();
-        assert!(e.contains("read-only"), "{e}");
-        let l = list(&[], 0);
-        assert!(l.names.iter().any(|n| n == "use_sim_time"));
-        assert!(l.prefixes.iter().any(|p| p == "wing"));
+    fn values_cross_the_wire_both_ways() {
+        let table = [0.0, 0.3, 1.0];
+        let w = to_raw(Some(&ParamValue::DoubleArray(table.to_vec())));
+        assert_eq!((w.ptype, w.double_array.as_slice()), (8, table.as_slice()));
+        assert_eq!(from_raw("x", &w), Ok(ParamValue::DoubleArray(table.to_vec())));
+        assert_eq!(values(&[None])[0].ptype, raw::ParameterType::NOT_SET);
+        assert_eq!(types(&[Some(ParamKind::Double), None]), [3, 0]);
+        // a byte array and an unset value are refused with the name
+        let mut b = to_raw(None);
+        assert!(from_raw("wing.semi_span", &b).unwrap_err().contains("wing.semi_span"));
+        b.ptype = raw::ParameterType::BYTE_ARRAY;
+        let r = set_request(vec![raw::Parameter {
+            name: "wing.semi_span".into(),
+            value: b,
+        }]);
+        assert!(r[0].1.as_ref().unwrap_err().contains("wing.semi_span"));
+        let s = set_results(vec![Ok(()), Err("no".into())]);
+        assert_eq!(
+            (s[0].successful, s[1].successful, s[1].reason.as_str()),
+            (true, false, "no")
+        );
     }
 }

@@ -4,7 +4,9 @@
 
 use flipper_lift::msgs::{Float64, Header, LiftCurve, LiftPrediction, Time};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
+// ros2-client is built with both backends: the DDS entities are under `dds`
+use ros2_client::dds::{Context, Node, Publisher, Subscription};
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::Value;
