@@ -4,6 +4,7 @@
 #     sensor_msgs, rcl_interfaces, rosgraph_msgs and the rosidl build chain;
 #   - rosbags and mcap (rosbag2 files written and read by a third party);
 #   - cyclonedds (Eclipse Cyclone DDS, a second DDS implementation, no ROS);
+#   - eclipse-zenoh (the Zenoh router and peers of the rmw_zenoh tests);
 #   - colcon, colcon-ros-cargo and cargo-ament-build (to build a ROS 2 workspace with the node);
 #   - the project's interface package msg/ (flipper_lift_msgs) built with plain CMake so
 #     rclpy can import it.
@@ -58,6 +59,13 @@ fi
 # after the list above
 "$V/bin/python" -c 'import sensor_msgs.msg' 2>/dev/null ||
   "$V/bin/pip" install -q --disable-pip-version-check ros-jazzy-sensor-msgs
+
+# eclipse-zenoh (the Zenoh Python binding, no ROS): the router and the rmw_zenoh-format peers of
+# tests/node_zenoh.rs; pinned to the zenoh version ros2-client's `zenoh` feature resolves in
+# Cargo.lock (zenoh 1.10.2), so both ends speak the same protocol revision
+ZENOH_PY=1.10.2
+"$V/bin/python" -c "import zenoh, sys; sys.exit(zenoh.__version__ != '$ZENOH_PY')" 2>/dev/null ||
+  "$V/bin/pip" install -q --disable-pip-version-check "eclipse-zenoh==$ZENOH_PY"
 
 # colcon with colcon-ros-cargo (brings the cargo-ament-build binary) and ament_index_python:
 # tests/colcon_workspace.rs builds a workspace from a clean copy as a ROS 2 user would

@@ -7,8 +7,9 @@
 #   3. runs every test from those artefacts inside a new network namespace that holds only
 #      loopback (multicast on, 224.0.0.0/4 routed to lo), so DDS cannot leave the machine,
 #      with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and ROS_LOCALHOST_ONLY=1 as well. Two
-#      lanes run at once: the binaries that speak DDS (node_*, replay_live, examples,
-#      colcon_workspace; each test binary has its own
+#      lanes run at once: the binaries that speak DDS or Zenoh (node_*, node_zenoh among
+#      them: its router takes port 7447, replay_live, examples, colcon_workspace; each test
+#      binary has its own
 #      ROS_DOMAIN_ID range, see unique_domain_id in tests/common) one binary after another,
 #      and every other test binary beside them; then the doc tests. Each lane's output is
 #      printed whole when both are done, with libtest's `test result:` line per binary.
@@ -35,7 +36,8 @@ if [ "${1:-}" = --lanes ]; then
   rest=()
   while IFS=$'\t' read -r name exe; do
     case $name in
-      node_* | replay_live | examples | colcon_workspace) dds+=("$name=$exe") ;;
+      # node_zenoh (Zenoh router on 7447 and peers) is matched by node_*: one at a time
+      node_* | node_zenoh | replay_live | examples | colcon_workspace) dds+=("$name=$exe") ;;
       *) rest+=("$name=$exe") ;;
     esac
   done <"$2"
