@@ -26,7 +26,6 @@ venv and msgs-install), not from project code.
 The domain is ROS_DOMAIN_ID. Scouting is off: only ENDPOINT is used (loopback).
 """
 import json
-import math
 import os
 import secrets
 import struct
@@ -35,6 +34,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import zenoh
 from zenoh import ext as zext
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -180,11 +180,12 @@ def predict(endpoint, mode, pairs, gap=0.0):
     put = float_publishers(s, ts)
     ready_for_inputs(s)
     time.sleep(1.0)  # the node's subscriber is declared with its token; let routes settle
-    for pair in pairs.split(";"):
+    for i, pair in enumerate(pairs.split(";")):
         u, a = (float(x) for x in pair.split(","))
-        put("flow_speed", u)
         n = preds.count()
-        preds.wait_beyond(n, 0.5)  # the prediction after U (none before the first A)
+        put("flow_speed", u)
+        if i > 0:  # the prediction after U (none before the first A)
+            preds.wait_beyond(n, 5.0)
         if gap:
             time.sleep(gap)
         n = preds.count()
@@ -251,9 +252,11 @@ def params(endpoint, mode, node):
     PV, P = T["rcl_interfaces/msg/ParameterValue"], T["rcl_interfaces/msg/Parameter"]
 
     def dbl(x):
+        # rosbags takes primitive arrays as numpy arrays
         return PV(type=3, bool_value=False, integer_value=0, double_value=x, string_value="",
-                  byte_array_value=[], bool_array_value=[], integer_array_value=[],
-                  double_array_value=[], string_array_value=[])
+                  byte_array_value=np.array([], dtype=np.uint8), bool_array_value=np.array([], dtype=bool),
+                  integer_array_value=np.array([], dtype=np.int64),
+                  double_array_value=np.array([], dtype=np.float64), string_array_value=[])
     req = T["rcl_interfaces/msg/SetParameters_Request"](parameters=[
         P(name="inputs.timeout", value=dbl(0.7)), P(name="wing.semi_span", value=dbl(-1.0)),
         P(name="wing.semi_span", value=dbl(2.0))])
