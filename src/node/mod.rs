@@ -276,37 +276,66 @@ impl Writers {
     }
 }
 
-/// Sends a parameter answer to the request it is for: a synchronous one to `reply_to`,
-/// a set to the request its ticket waits for. A peer that is gone cannot be answered.
-async fn answer(
-    servers: &ParamServers,
-    a: Answer,
-    reply_to: &mut Option<RmwRequestId>,
-    waiting: &mut HashMap<u64, RmwRequestId>,
-) {
-    let _ = match (a, reply_to.take()) {
+/// The parameter requests being answered (both adapters): the one a synchronous answer
+/// goes to, and the set requests waiting for their answer (after a build), by ticket.
+#[derive(Debug, Default)]
+pub(crate) struct Requests {
+    reply_to: Option<RmwRequestId>,
+    waiting: HashMap<u64, RmwRequestId>,
+    ticket: u64,
+}
+
+impl Requests {
+    /// A get, types, list or describe request from `id`, as the core's `event`: the next
+    /// answer goes to it.
+    pub fn ask(&mut self, id: RmwRequestId, event: Event) -> Event {
+        self.reply_to = Some(id);
+        event
+    }
+
+    /// A `set_parameters` (or `_atomically`) request from `id`, as the core's event.
+    pub fn set(&mut self, id: RmwRequestId, atomic: bool, req: rcl::SetParametersRequest) -> Event {
+        self.ticket += 1;
+        self.waiting.insert(self.ticket, id);
+        Event::SetParameters {
+            ticket: self.ticket,
+            atomic,
+            parameters: services::set_request(req.parameter),
+        }
+    }
+
+    /// The request answer `a` is for: a set's by its ticket, any other the last asked.
+    pub fn route(&mut self, a: &Answer) -> Option<RmwRequestId> {
+        let sync = self.reply_to.take();
+        match a {
+            Answer::Set { ticket, .. } => self.waiting.remove(ticket),
+            _ => sync,
+        }
+    }
+}
+
+/// Sends a parameter answer to the request it is for ([`Requests::route`]). A peer that
+/// is gone cannot be answered.
+async fn answer(servers: &ParamServers, a: Answer, requests: &mut Requests) {
+    let to = requests.route(&a);
+    let _ = match (a, to) {
         (
             Answer::Set {
-                ticket,
-                atomic,
-                results,
+                atomic: true, results, ..
             },
-            _,
-        ) => match waiting.remove(&ticket) {
-            Some(id) if atomic => {
-                let r = rcl::SetParametersAtomicallyResponse {
-                    result: services::set_result_atomic(results),
-                };
-                servers.set_atomic.async_send_response(id, r).await
-            }
-            Some(id) => {
-                let r = rcl::SetParametersResponse {
-                    results: services::set_results(results),
-                };
-                servers.set.async_send_response(id, r).await
-            }
-            None => Ok(()),
-        },
+            Some(id),
+        ) => {
+            let r = rcl::SetParametersAtomicallyResponse {
+                result: services::set_result_atomic(results),
+            };
+            servers.set_atomic.async_send_response(id, r).await
+        }
+        (Answer::Set { results, .. }, Some(id)) => {
+            let r = rcl::SetParametersResponse {
+                results: services::set_results(results),
+            };
+            servers.set.async_send_response(id, r).await
+        }
         (Answer::Get(v), Some(id)) => {
             let r = rcl::GetParametersResponse {
                 values: services::values(&v),
@@ -342,6 +371,9 @@ pub(crate) struct Driver {
     /// The timer's period (s), if the core runs one; `timer` ticks only then.
     pub period: Option<f64>,
     pub timer: tokio::time::Interval,
+    /// The 1 Hz diagnostics timer.
+    pub diag: tokio::time::Interval,
+    window_start: Instant,
     build_tx: tokio::sync::mpsc::UnboundedSender<Built>,
 }
 
@@ -350,13 +382,24 @@ impl Driver {
     pub fn new(core: NodeCore) -> (Self, tokio::sync::mpsc::UnboundedReceiver<Built>) {
         let (build_tx, build_rx) = tokio::sync::mpsc::unbounded_channel();
         let period = core.wall_timer_period();
+        let mut diag = tokio::time::interval(Duration::from_secs(1));
+        diag.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         let d = Driver {
             core,
             period,
             timer: wall_timer(period),
+            diag,
+            window_start: Instant::now(),
             build_tx,
         };
         (d, build_rx)
+    }
+
+    /// The seconds since the last diagnostics window began; a new one begins.
+    pub fn window(&mut self) -> f64 {
+        let w = self.window_start.elapsed().as_secs_f64();
+        self.window_start = Instant::now();
+        w
     }
 
     /// Hands `event` to the core at the system time (timing a prediction), starts builds
@@ -706,18 +749,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
 
     let (mut sigterm, mut sigint) = signals()?;
 
-    let mut diag_timer = tokio::time::interval(Duration::from_secs(1));
-    diag_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let mut window_start = Instant::now();
-    // the request a synchronous answer goes to, and the set requests waiting for a build
-    let mut reply_to: Option<RmwRequestId> = None;
-    let mut waiting: HashMap<u64, RmwRequestId> = HashMap::new();
-    let mut ticket = 0u64;
-    let set_event = |ticket: u64, atomic: bool, req: rcl::SetParametersRequest| Event::SetParameters {
-        ticket,
-        atomic,
-        parameters: services::set_request(req.parameter),
-    };
+    let mut r = Requests::default();
 
     loop {
         let event = tokio::select! {
@@ -727,29 +759,25 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
             Some(Ok((m, _))) = clock_stream.next() => Event::Clock { ns: m.clock.to_nanos() },
             Some(e) = input_events.next() => e,
             _ = driver.timer.tick(), if driver.period.is_some() => Event::Tick,
-            _ = diag_timer.tick() => {
-                let window = window_start.elapsed().as_secs_f64();
-                window_start = Instant::now();
+            _ = driver.diag.tick() => {
+                let window = driver.window();
                 let matched = inputs.matched(&node);
                 Event::Diagnostics { window, links: watch.links(&matched) }
             }
             Some(b) = build_rx.recv() => Event::Built(b),
-            Some(Ok((id, req))) = get_s.next() => { reply_to = Some(id); Event::GetParameters { names: req.names } }
-            Some(Ok((id, req))) = types_s.next() => { reply_to = Some(id); Event::GetParameterTypes { names: req.names } }
-            Some(Ok((id, req))) = list_s.next() => {
-                reply_to = Some(id);
-                Event::ListParameters { prefixes: req.prefixes, depth: req.depth }
-            }
-            Some(Ok((id, req))) = describe_s.next() => { reply_to = Some(id); Event::DescribeParameters { names: req.names } }
-            Some(Ok((id, req))) = set_s.next() => { ticket += 1; waiting.insert(ticket, id); set_event(ticket, false, req) }
-            Some(Ok((id, req))) = set_atomic_s.next() => { ticket += 1; waiting.insert(ticket, id); set_event(ticket, true, req) }
+            Some(Ok((id, q))) = get_s.next() => r.ask(id, Event::GetParameters { names: q.names }),
+            Some(Ok((id, q))) = types_s.next() => r.ask(id, Event::GetParameterTypes { names: q.names }),
+            Some(Ok((id, q))) = list_s.next() => r.ask(id, Event::ListParameters { prefixes: q.prefixes, depth: q.depth }),
+            Some(Ok((id, q))) = describe_s.next() => r.ask(id, Event::DescribeParameters { names: q.names }),
+            Some(Ok((id, q))) = set_s.next() => r.set(id, false, q),
+            Some(Ok((id, q))) = set_atomic_s.next() => r.set(id, true, q),
             _ = sigterm.recv() => Event::Signal("SIGTERM"),
             _ = sigint.recv() => Event::Signal("SIGINT"),
         };
         let (now, exit, actions) = driver.step(event);
         for a in actions {
             match a {
-                Action::Answer(a) => answer(&servers, a, &mut reply_to, &mut waiting).await,
+                Action::Answer(a) => answer(&servers, a, &mut r).await,
                 other => w.write(other, now),
             }
         }

@@ -190,9 +190,17 @@ def predict(endpoint, mode, pairs, gap=0.0):
             time.sleep(gap)
         n = preds.count()
         put("angle_of_attack", a)
-        got = preds.wait_beyond(n, 10.0)
-        if got is None:
-            raise SystemExit(f"no prediction after ({u}, {a})")
+        # the prediction of this pair: its inputs, or INVALID_INPUT (zeros) for a bad one
+        # (a late prediction of U with the previous A is skipped)
+        deadline = time.time() + 10.0
+        while True:
+            got = preds.wait_beyond(n, max(deadline - time.time(), 0.0))
+            if got is None:
+                raise SystemExit(f"no prediction after ({u}, {a})")
+            m = got[0]
+            if m.status == 4 or (m.flow_speed == u and m.angle_of_attack == a):
+                break
+            n += 1
         m, k, att, _ = got
         out(kind="prediction", input=[num(u), num(a)], msg=pred_dict(m), key=k, attachment=att)
 

@@ -32,7 +32,7 @@ use super::args::RosArgs;
 use super::clock::system_now;
 use super::diagnostics::InputLink;
 use super::params::NodeConfig;
-use super::{console, qos, services, DdsEnv, Driver, NodeError};
+use super::{console, qos, services, DdsEnv, Driver, NodeError, Requests};
 use crate::core::machine::{Action, Answer, Event, KinSample, Level, NodeCore};
 use crate::cycle::Input;
 use crate::model::Model;
@@ -41,13 +41,12 @@ use crate::params::decl::InputsMode;
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces as rcl;
 use ros2_client::zenoh::{Context, ContextOptions, Node, Publisher, Server};
-use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile, RmwRequestId, ServiceTypeName};
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile, ServiceTypeName};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicI64, Ordering};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use tokio::sync::mpsc::UnboundedSender;
 use zenoh::Wait;
 use zenoh_ext::{AdvancedPublisherBuilderExt, CacheConfig, MissDetectionConfig};
@@ -281,31 +280,27 @@ impl Writers<'_> {
     }
 }
 
-/// Sends a parameter answer (see the DDS adapter's `answer`).
-fn answer(s: &ZServers, a: Answer, reply_to: &mut Option<RmwRequestId>, waiting: &mut HashMap<u64, RmwRequestId>) {
-    let _ = match (a, reply_to.take()) {
+/// Sends a parameter answer to the request it is for (see the DDS adapter's `answer`).
+fn answer(s: &ZServers, a: Answer, requests: &mut Requests) {
+    let to = requests.route(&a);
+    let _ = match (a, to) {
         (
             Answer::Set {
-                ticket,
-                atomic,
-                results,
+                atomic: true, results, ..
             },
-            _,
-        ) => match waiting.remove(&ticket) {
-            Some(id) if atomic => s.set_atomic.send_response(
-                id,
-                rcl::SetParametersAtomicallyResponse {
-                    result: services::set_result_atomic(results),
-                },
-            ),
-            Some(id) => s.set.send_response(
-                id,
-                rcl::SetParametersResponse {
-                    results: services::set_results(results),
-                },
-            ),
-            None => Ok(()),
-        },
+            Some(id),
+        ) => s.set_atomic.send_response(
+            id,
+            rcl::SetParametersAtomicallyResponse {
+                result: services::set_result_atomic(results),
+            },
+        ),
+        (Answer::Set { results, .. }, Some(id)) => s.set.send_response(
+            id,
+            rcl::SetParametersResponse {
+                results: services::set_results(results),
+            },
+        ),
         (Answer::Get(v), Some(id)) => s.get.send_response(
             id,
             rcl::GetParametersResponse {
@@ -512,25 +507,14 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
     );
 
     let (mut sigterm, mut sigint) = super::signals()?;
-    let mut diag_timer = tokio::time::interval(Duration::from_secs(1));
-    diag_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let mut window_start = Instant::now();
-    let mut reply_to: Option<RmwRequestId> = None;
-    let mut waiting: HashMap<u64, RmwRequestId> = HashMap::new();
-    let mut ticket = 0u64;
-    let set_event = |ticket: u64, atomic: bool, req: rcl::SetParametersRequest| Event::SetParameters {
-        ticket,
-        atomic,
-        parameters: services::set_request(req.parameter),
-    };
+    let mut r = Requests::default();
     loop {
         let event = tokio::select! {
             // samples and /clock in arrival order (one channel)
             Some(e) = rx.recv() => e,
             _ = driver.timer.tick(), if driver.period.is_some() => Event::Tick,
-            _ = diag_timer.tick() => {
-                let window = window_start.elapsed().as_secs_f64();
-                window_start = Instant::now();
+            _ = driver.diag.tick() => {
+                let window = driver.window();
                 // the graph cache's publishers per input topic (Zenoh has no incompatible QoS)
                 let links = inputs
                     .iter()
@@ -544,22 +528,21 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
                 Event::Diagnostics { window, links }
             }
             Some(b) = build_rx.recv() => Event::Built(b),
-            Ok((id, req)) = servers.get.async_receive_request() => { reply_to = Some(id); Event::GetParameters { names: req.names } }
-            Ok((id, req)) = servers.types.async_receive_request() => { reply_to = Some(id); Event::GetParameterTypes { names: req.names } }
-            Ok((id, req)) = servers.list.async_receive_request() => {
-                reply_to = Some(id);
-                Event::ListParameters { prefixes: req.prefixes, depth: req.depth }
+            Ok((id, q)) = servers.get.async_receive_request() => r.ask(id, Event::GetParameters { names: q.names }),
+            Ok((id, q)) = servers.types.async_receive_request() => r.ask(id, Event::GetParameterTypes { names: q.names }),
+            Ok((id, q)) = servers.list.async_receive_request() => {
+                r.ask(id, Event::ListParameters { prefixes: q.prefixes, depth: q.depth })
             }
-            Ok((id, req)) = servers.describe.async_receive_request() => { reply_to = Some(id); Event::DescribeParameters { names: req.names } }
-            Ok((id, req)) = servers.set.async_receive_request() => { ticket += 1; waiting.insert(ticket, id); set_event(ticket, false, req) }
-            Ok((id, req)) = servers.set_atomic.async_receive_request() => { ticket += 1; waiting.insert(ticket, id); set_event(ticket, true, req) }
+            Ok((id, q)) = servers.describe.async_receive_request() => r.ask(id, Event::DescribeParameters { names: q.names }),
+            Ok((id, q)) = servers.set.async_receive_request() => r.set(id, false, q),
+            Ok((id, q)) = servers.set_atomic.async_receive_request() => r.set(id, true, q),
             _ = sigterm.recv() => Event::Signal("SIGTERM"),
             _ = sigint.recv() => Event::Signal("SIGINT"),
         };
         let (_, exit, actions) = driver.step(event);
         for a in actions {
             match a {
-                Action::Answer(a) => answer(&servers, a, &mut reply_to, &mut waiting),
+                Action::Answer(a) => answer(&servers, a, &mut r),
                 other => w.write(other),
             }
         }
