@@ -120,25 +120,22 @@ fn dds(domain: u16, n: usize) -> Vec<f64> {
         .build()
         .expect("participant");
     let ctx = Context::from_domain_participant(dp).expect("context");
-    let node: Node = ctx
+    let mut node: Node = ctx
         .new_node(
             NodeName::new("/", "bench_dds").expect("name"),
             NodeOptions::new().enable_rosout(false).start_parameter_services(false),
         )
         .expect("node");
-    let topic = |name: &str, pkg: &str, ty: &str| {
+    let topic = |node: &Node, name: &str, pkg: &str, ty: &str| {
         node.create_topic(&Name::parse(name).expect("name"), MessageTypeName::new(pkg, ty), &q)
             .expect("topic")
     };
-    let speed: Publisher<Float64> = node
-        .create_publisher(&topic("/flow_speed", "std_msgs", "Float64"), None)
-        .expect("pub");
-    let aoa: Publisher<Float64> = node
-        .create_publisher(&topic("/angle_of_attack", "std_msgs", "Float64"), None)
-        .expect("pub");
-    let sub: Subscription<LiftPrediction> = node
-        .create_subscription(&topic("/lift_prediction", "flipper_lift_msgs", "LiftPrediction"), None)
-        .expect("sub");
+    let ts = topic(&node, "/flow_speed", "std_msgs", "Float64");
+    let ta = topic(&node, "/angle_of_attack", "std_msgs", "Float64");
+    let tp = topic(&node, "/lift_prediction", "flipper_lift_msgs", "LiftPrediction");
+    let speed: Publisher<Float64> = node.create_publisher(&ts, None).expect("pub");
+    let aoa: Publisher<Float64> = node.create_publisher(&ta, None).expect("pub");
+    let sub: Subscription<LiftPrediction> = node.create_subscription(&tp, None).expect("sub");
     let (tx, rx) = channel();
     std::thread::spawn(move || {
         let rt = tokio::runtime::Builder::new_current_thread()
