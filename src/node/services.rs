@@ -111,7 +111,6 @@ fn unknown(name: &str) -> raw::ParameterDescriptor {
 }
 
 /// The descriptor of a parameter: description (with unit), choices, range, read-only.
-
 fn descriptor(s: &ParamSpec) -> raw::ParameterDescriptor {
     let description = if s.unit.is_empty() {
         s.description.to_string()

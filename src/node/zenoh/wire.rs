@@ -97,7 +97,7 @@ pub fn qos_field(q: &QosProfile) -> String {
         Durability::TransientLocal => "1",
     };
     let (history, depth) = match q.history {
-        History::KeepLast { depth } if depth == 42 => ("", String::new()),
+        History::KeepLast { depth: 42 } => ("", String::new()),
         History::KeepLast { depth } => ("", depth.to_string()),
         History::KeepAll => ("2", String::new()),
     };
