@@ -125,6 +125,58 @@ fn replays_are_byte_identical() {
     assert_eq!(rows, read_bag(&out).predictions.len());
 }
 
+/// The replay evaluates predictions on several threads in batches of 16 384 input messages
+/// (`src/replay/batch.rs`); the cycle runs on one thread. A bag of three batches and a bit,
+/// in both cycle modes: every thread count writes the same bytes as one thread, and the
+/// one-thread output is the library's cycle (checked against `reference_predictions`).
+#[test]
+fn thread_count_changes_no_byte() {
+    let d = temp_dir("replay-threads");
+    // a cruise with rudder work: the speed changes every 100th step, the angle every step
+    let bag = write_bag(
+        &d,
+        "cruise",
+        &["--samples", "26000", "--rate", "200", "--speed-hold", "100"],
+    );
+    for (mode, sets) in [
+        ("on_input", vec![]),
+        ("timer", vec!["cycle.mode=timer", "cycle.rate_hz=170"]),
+    ] {
+        let run = |out: &std::path::Path, threads: &str| {
+            let mut args = vec![os(&bag), os("-o"), os(out), os("--quiet"), os("--threads"), os(threads)];
+            for s in &sets {
+                args.push(os("--set"));
+                args.push(os(*s));
+            }
+            replay_ok(&args);
+        };
+        let one = d.join(format!("{mode}_1"));
+        run(&one, "1");
+        let input = read_bag(&bag);
+        let output = read_bag(&one);
+        let (model, config) = model_and_config(&sets);
+        let samples = input.samples("/flow_speed", "/angle_of_attack");
+        assert!(
+            samples.len() > 3 * 16384,
+            "{} input messages: fewer than three batches",
+            samples.len()
+        );
+        let want = reference_predictions(&model, &config, &samples);
+        assert!(want.len() > 20_000, "{mode}: only {} predictions", want.len());
+        assert_same_predictions(&output.predictions, &want, &config.frame_id);
+        let reference = std::fs::read(one.join(format!("{mode}_1_0.mcap"))).unwrap();
+        for threads in ["2", "3", "0"] {
+            let out = d.join(format!("{mode}_{threads}"));
+            run(&out, threads);
+            let got = std::fs::read(out.join(format!("{mode}_{threads}_0.mcap"))).unwrap();
+            assert!(
+                got == reference,
+                "{mode}: --threads {threads} wrote other bytes than --threads 1"
+            );
+        }
+    }
+}
+
 #[test]
 fn every_chunk_compression_is_read_by_rosbags_the_same_and_is_deterministic() {
     let d = temp_dir("replay-compression");

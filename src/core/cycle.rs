@@ -65,6 +65,51 @@ struct Slot {
     count: u64,
 }
 
+/// A prediction the cycle has decided to make: complete already (an invalid input), or a
+/// model evaluation still to do. [`Cycle::on_sample`] and [`Cycle::on_timer`] complete it at
+/// once; the replay completes many in parallel ([`Request::complete`] is pure).
+#[derive(Debug, Clone)]
+pub enum Pending {
+    Done(LiftPrediction),
+    Evaluate(Request),
+}
+
+/// A model evaluation of the held samples at prediction time `now` (ns).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Request {
+    pub flow_speed: f64,
+    pub angle_of_attack: f64,
+    /// Arrival times (ns) of the held samples.
+    pub speed_time: i64,
+    pub angle_time: i64,
+    pub now: i64,
+    pub timeout_ns: i64,
+}
+
+impl Request {
+    /// The published message: stamped with the newer arrival time, `STALE_INPUT` when a
+    /// held sample is older than the timeout at `now`, otherwise the model's status.
+    pub fn complete(&self, model: &Model, frame_id: &str) -> LiftPrediction {
+        let (tu, ta, now) = (self.speed_time, self.angle_time, self.now);
+        let stamp = tu.max(ta);
+        let p = match model.evaluate(self.flow_speed, self.angle_of_attack) {
+            Ok(p) => p,
+            // unreachable for held (validated) samples; reported, never a panic
+            Err(e) => return invalid_message(stamp, frame_id, format!("invalid input: {e}")),
+        };
+        let stale_speed = now - tu > self.timeout_ns;
+        let stale_aoa = now - ta > self.timeout_ns;
+        let (status, text) = status_of(
+            &p,
+            stale_speed,
+            stale_aoa,
+            (now - tu) as f64 * 1e-9,
+            (now - ta) as f64 * 1e-9,
+        );
+        to_message(&p, stamp, frame_id, status, text)
+    }
+}
+
 /// The cycle state machine.
 #[derive(Debug, Clone)]
 pub struct Cycle {
@@ -117,6 +162,15 @@ impl Cycle {
     /// A new sample arrived at time `now` (ns). In `on_input` mode returns the prediction
     /// to publish (if any); in `timer` mode returns a prediction only for an invalid sample.
     pub fn on_sample(&mut self, model: &Model, input: Input, value: f64, now: i64) -> Option<LiftPrediction> {
+        match self.on_sample_pending(input, value, now)? {
+            Pending::Done(p) => Some(p),
+            Pending::Evaluate(r) => Some(r.complete(model, &self.config.frame_id)),
+        }
+    }
+
+    /// [`Self::on_sample`] with the model evaluation left to the caller ([`Pending`]), so
+    /// that a caller can evaluate many in parallel (the replay); the same state change.
+    pub fn on_sample_pending(&mut self, input: Input, value: f64, now: i64) -> Option<Pending> {
         let check = match input {
             Input::FlowSpeed => check_query(value, 0.0),
             Input::AngleOfAttack => check_query(1.0, value),
@@ -133,11 +187,11 @@ impl Cycle {
             }
             Err(e) => {
                 slot.invalid = Some((value, now, e));
-                return Some(self.invalid_prediction(now, e));
+                return Some(Pending::Done(self.invalid_prediction(now, e)));
             }
         }
         match self.config.mode {
-            CycleMode::OnInput => self.predict(model, now),
+            CycleMode::OnInput => self.pending(now),
             CycleMode::Timer { .. } => None,
         }
     }
@@ -151,32 +205,37 @@ impl Cycle {
         invalid_message(stamp, &self.config.frame_id, format!("invalid input: {e}"))
     }
 
+    /// [`Self::on_timer`] with the model evaluation left to the caller.
+    pub fn on_timer_pending(&self, now: i64) -> Option<Pending> {
+        self.pending(now)
+    }
+
     /// The prediction from the held samples at time `now`.
     fn predict(&self, model: &Model, now: i64) -> Option<LiftPrediction> {
+        match self.pending(now)? {
+            Pending::Done(p) => Some(p),
+            Pending::Evaluate(r) => Some(r.complete(model, &self.config.frame_id)),
+        }
+    }
+
+    /// What the prediction at time `now` needs: an `INVALID_INPUT` message at once, or a
+    /// model evaluation of the held samples.
+    fn pending(&self, now: i64) -> Option<Pending> {
         for s in [&self.speed, &self.aoa] {
             if let Some((_, t, e)) = s.invalid {
-                return Some(self.invalid_prediction(t.max(self.newest_arrival()), e));
+                return Some(Pending::Done(self.invalid_prediction(t.max(self.newest_arrival()), e)));
             }
         }
-        let (u, tu) = self.speed.held?;
-        let (a, ta) = self.aoa.held?;
-        let stamp = tu.max(ta);
-        let p = match model.evaluate(u, a) {
-            Ok(p) => p,
-            // unreachable for held (validated) samples; reported, never a panic
-            Err(e) => return Some(self.invalid_prediction(stamp, e)),
-        };
-        let timeout_ns = (self.config.timeout * 1e9) as i64;
-        let stale_speed = now - tu > timeout_ns;
-        let stale_aoa = now - ta > timeout_ns;
-        let (status, text) = status_of(
-            &p,
-            stale_speed,
-            stale_aoa,
-            (now - tu) as f64 * 1e-9,
-            (now - ta) as f64 * 1e-9,
-        );
-        Some(to_message(&p, stamp, &self.config.frame_id, status, text))
+        let (flow_speed, speed_time) = self.speed.held?;
+        let (angle_of_attack, angle_time) = self.aoa.held?;
+        Some(Pending::Evaluate(Request {
+            flow_speed,
+            angle_of_attack,
+            speed_time,
+            angle_time,
+            now,
+            timeout_ns: (self.config.timeout * 1e9) as i64,
+        }))
     }
 
     /// The clock was reset by `delta_ns` (< 0 for a backward jump, e.g. `ros2 bag play

@@ -10,7 +10,7 @@
 //!
 //! The same [`Driver`] is what tests use to compute the predictions a bag must give.
 
-use crate::cycle::{Cycle, CycleConfig, CycleMode, Input};
+use crate::cycle::{Cycle, CycleConfig, CycleMode, Input, Pending};
 use crate::model::Model;
 use crate::msgs::LiftPrediction;
 
@@ -56,6 +56,16 @@ impl<'m> Driver<'m> {
         t: i64,
         emit: &mut impl FnMut(i64, LiftPrediction) -> Result<(), E>,
     ) -> Result<(), E> {
+        let (model, frame_id) = (self.model, self.cycle.config().frame_id.clone());
+        self.advance_to_pending(t, &mut |t, p| emit(t, complete(model, &frame_id, p)))
+    }
+
+    /// [`Self::advance_to`] with the model evaluations left to `emit` ([`Pending`]).
+    pub fn advance_to_pending<E>(
+        &mut self,
+        t: i64,
+        emit: &mut impl FnMut(i64, Pending) -> Result<(), E>,
+    ) -> Result<(), E> {
         let Some(rate) = self.rate_hz else {
             return Ok(());
         };
@@ -70,7 +80,7 @@ impl<'m> Driver<'m> {
                 return Ok(());
             }
             timer.k += 1;
-            if let Some(p) = self.cycle.on_timer(self.model, tick) {
+            if let Some(p) = self.cycle.on_timer_pending(tick) {
                 emit(tick, p)?;
             }
         }
@@ -85,9 +95,22 @@ impl<'m> Driver<'m> {
         t: i64,
         emit: &mut impl FnMut(i64, LiftPrediction) -> Result<(), E>,
     ) -> Result<(), E> {
-        self.advance_to(t, emit)?;
+        let (model, frame_id) = (self.model, self.cycle.config().frame_id.clone());
+        self.sample_pending(input, value, t, &mut |t, p| emit(t, complete(model, &frame_id, p)))
+    }
+
+    /// [`Self::sample`] with the model evaluations left to `emit` ([`Pending`]); the ticks
+    /// due before `t` are emitted first.
+    pub fn sample_pending<E>(
+        &mut self,
+        input: Input,
+        value: f64,
+        t: i64,
+        emit: &mut impl FnMut(i64, Pending) -> Result<(), E>,
+    ) -> Result<(), E> {
+        self.advance_to_pending(t, emit)?;
         self.last = Some(t);
-        if let Some(p) = self.cycle.on_sample(self.model, input, value, t) {
+        if let Some(p) = self.cycle.on_sample_pending(input, value, t) {
             emit(t, p)?;
         }
         Ok(())
@@ -95,10 +118,29 @@ impl<'m> Driver<'m> {
 
     /// End of the input: fires the ticks up to and including the last sample's time.
     pub fn finish<E>(&mut self, emit: &mut impl FnMut(i64, LiftPrediction) -> Result<(), E>) -> Result<(), E> {
+        let (model, frame_id) = (self.model, self.cycle.config().frame_id.clone());
+        self.finish_pending(&mut |t, p| emit(t, complete(model, &frame_id, p)))
+    }
+
+    /// [`Self::finish`] with the model evaluations left to `emit`.
+    pub fn finish_pending<E>(&mut self, emit: &mut impl FnMut(i64, Pending) -> Result<(), E>) -> Result<(), E> {
         if let Some(t) = self.last {
-            self.advance_to(t.saturating_add(1), emit)?;
+            self.advance_to_pending(t.saturating_add(1), emit)?;
         }
         Ok(())
+    }
+
+    /// `header.frame_id` of the predictions.
+    pub fn frame_id(&self) -> &str {
+        &self.cycle.config().frame_id
+    }
+}
+
+/// The message of a pending prediction.
+pub fn complete(model: &Model, frame_id: &str, p: Pending) -> LiftPrediction {
+    match p {
+        Pending::Done(m) => m,
+        Pending::Evaluate(r) => r.complete(model, frame_id),
     }
 }
 

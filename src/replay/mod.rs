@@ -15,6 +15,7 @@
 
 pub mod bag_read;
 pub mod bag_write;
+pub mod batch;
 pub mod cdr;
 pub mod driver;
 pub mod error;
@@ -26,7 +27,7 @@ pub use error::ReplayError;
 
 use crate::cycle::{CycleConfig, Input};
 use crate::model::Model;
-use crate::msgs::{type_names, Float64, LiftPrediction};
+use crate::msgs::{type_names, Float64};
 use anyhow::Context;
 use bag_read::BagReader;
 use bag_write::{BagWriter, ChunkCompression, OutputTopic};
@@ -71,6 +72,10 @@ pub struct ReplayArgs {
     /// No progress bar and no summary.
     #[arg(short = 'q', long = "quiet")]
     pub quiet: bool,
+    /// Threads that evaluate predictions (0 = one per core). The output is the same for
+    /// every value.
+    #[arg(long = "threads", default_value_t = 0)]
+    pub threads: usize,
 }
 
 impl ReplayArgs {
@@ -89,6 +94,15 @@ impl ReplayArgs {
             compression: ChunkCompression::None,
             force: false,
             quiet: false,
+            threads: 0,
+        }
+    }
+
+    /// The number of prediction threads to use: `--threads`, or one per core.
+    pub fn threads(&self) -> usize {
+        match self.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
         }
     }
 }
@@ -302,12 +316,17 @@ fn replay_pass(
         stats: summary::Summary::new(&bag.path, bag.files.len(), output, &args.output_topic),
         pred_topic,
         seq: 0,
-        payload: Vec::with_capacity(256),
     };
     let progress = summary::progress_bar(bag.expected_messages, args.quiet);
     let files = bag.files.clone();
     let names = [bag.topics[speed].name.clone(), bag.topics[aoa].name.clone()];
     let mut driver = driver::Driver::new(model, cycle_config.clone());
+    let threads = args.threads();
+    let out_dir = sink.out.final_dir().to_path_buf();
+    let mut batch = batch::Batch::default();
+    let flush = |batch: &mut batch::Batch, sink: &mut Sink| {
+        batch.flush((model, &cycle_config.frame_id), threads, &out_dir, |o| sink.write(o))
+    };
     let mut counts = [0u64; 2];
     let mut n = 0u64;
     let stop_after = test_stop_after();
@@ -349,13 +368,27 @@ fn replay_pass(
                 format!("log time {} ns is beyond the year 2262", m.log_time),
             )
         })?;
-        driver.advance_to(t, &mut |t, p| sink.prediction(t, &p))?;
+        let Ok(()) = driver.advance_to_pending(t, &mut |t, p| {
+            batch.prediction(t, p);
+            Ok::<(), std::convert::Infallible>(())
+        });
         if let Some(o) = pass[k] {
-            sink.out.write(o, m.log_time, m.publish_time, m.sequence, m.data)?;
+            batch.input(o, m.log_time, m.publish_time, m.sequence, m.data);
         }
-        driver.sample(input, value, t, &mut |t, p| sink.prediction(t, &p))?;
+        let Ok(()) = driver.sample_pending(input, value, t, &mut |t, p| {
+            batch.prediction(t, p);
+            Ok::<(), std::convert::Infallible>(())
+        });
+        batch.messages += 1;
+        if batch.messages >= batch::MESSAGES {
+            flush(&mut batch, &mut sink)?;
+        }
     }
-    driver.finish(&mut |t, p| sink.prediction(t, &p))?;
+    let Ok(()) = driver.finish_pending(&mut |t, p| {
+        batch.prediction(t, p);
+        Ok::<(), std::convert::Infallible>(())
+    });
+    flush(&mut batch, &mut sink)?;
     progress.finish_and_clear();
     if INTERRUPTED.load(Ordering::SeqCst) {
         let partial = sink.out.partial_dir().to_path_buf();
@@ -376,21 +409,28 @@ struct Sink {
     stats: summary::Summary,
     pred_topic: usize,
     seq: u32,
-    /// The CDR payload being written (reused: no allocation per prediction).
-    payload: Vec<u8>,
 }
 
 impl Sink {
-    fn prediction(&mut self, t: i64, p: &LiftPrediction) -> Result<(), ReplayError> {
-        cdr::encode_into(p, &mut self.payload)
-            .map_err(|e| ReplayError::output(self.out.final_dir(), format!("encoding a prediction: {e}")))?;
-        let time = t as u64;
-        self.seq = self.seq.wrapping_add(1);
-        self.out.write(self.pred_topic, time, time, self.seq, &self.payload)?;
-        if let Some(c) = self.csv.as_mut() {
-            c.row(t, p)?;
+    fn write(&mut self, o: batch::Out<'_>) -> Result<(), ReplayError> {
+        match o {
+            batch::Out::Input {
+                topic,
+                log_time,
+                publish_time,
+                sequence,
+                bytes,
+            } => self.out.write(topic, log_time, publish_time, sequence, bytes),
+            batch::Out::Prediction { t, message, bytes } => {
+                let time = t as u64;
+                self.seq = self.seq.wrapping_add(1);
+                self.out.write(self.pred_topic, time, time, self.seq, bytes)?;
+                if let Some(c) = self.csv.as_mut() {
+                    c.row(t, message)?;
+                }
+                self.stats.prediction(t, message);
+                Ok(())
+            }
         }
-        self.stats.prediction(t, p);
-        Ok(())
     }
 }

@@ -2,14 +2,15 @@
 
     bag_write.py OUT --storage mcap|sqlite3 [--samples N] [--rate HZ] [--start NS]
                  [--speed-topic T] [--aoa-topic T] [--aoa-type TYPE] [--gap-at I --gap S]
-                 [--seed N] [--version 8|9] [--only speed|aoa]
+                 [--seed N] [--version 8|9] [--only speed|aoa] [--speed-hold N]
 
 Both topics carry std_msgs/msg/Float64 (unless --aoa-type names another std_msgs type,
 for the wrong-type test). Samples alternate: at each step k (time start + k/rate) the flow
 speed is published, then the angle of attack half a period later. Speed and angle both
 change every sample (0.5..4 m/s, -20..25 deg), deterministically from --seed. With
 --gap-at I --gap S, the angle topic falls silent for S seconds after its I-th sample (a
-stale stretch). Prints one JSON line: {"path": OUT, "messages": count}.
+stale stretch). With --speed-hold N the speed changes only every N-th step (a cruise with
+rudder work: the angle still changes every step). Prints one JSON line: {"path": OUT, "messages": count}.
 """
 
 import argparse
@@ -37,6 +38,7 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--version", type=int, default=9, choices=[8, 9])
     ap.add_argument("--only", choices=["speed", "aoa"], help="write only this topic")
+    ap.add_argument("--speed-hold", type=int, default=1, help="speed changes every N steps")
     a = ap.parse_args()
 
     ts = get_typestore(Stores.ROS2_JAZZY)
@@ -55,8 +57,10 @@ def main() -> int:
         for k in range(a.samples):
             t = a.start + k * period
             x = k / max(a.samples - 1, 1)
-            u = 2.25 + 1.75 * math.sin(2 * math.pi * 3 * x) + 0.01 * (rng.random() - 0.5)
-            u = min(max(u, 0.5), 4.0)
+            du = 0.01 * (rng.random() - 0.5)
+            if k % a.speed_hold == 0:
+                u = 2.25 + 1.75 * math.sin(2 * math.pi * 3 * x) + du
+                u = min(max(u, 0.5), 4.0)
             deg = 2.5 + 22.5 * math.sin(2 * math.pi * 5 * x + 0.3) + 0.05 * (rng.random() - 0.5)
             deg = min(max(deg, -20.0), 25.0)
             if a.only != "aoa":
