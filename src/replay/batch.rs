@@ -11,6 +11,8 @@ use crate::cycle::Pending;
 use crate::model::Model;
 use crate::msgs::LiftPrediction;
 use std::path::Path;
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::thread::Scope;
 
 /// Input messages per batch: large enough that starting the workers costs nothing
 /// (~20 µs against ~10 ms of work), small enough to keep memory flat (a few MiB).
@@ -65,6 +67,8 @@ pub struct Batch {
     records: Vec<Record>,
     data: Vec<u8>,
     pending: Vec<Pending>,
+    /// The evaluated predictions, in order, in contiguous parts.
+    parts: Vec<Part>,
     /// Input messages in this batch.
     pub messages: usize,
 }
@@ -83,30 +87,38 @@ impl Batch {
         });
     }
 
-    /// A prediction the cycle made at time `t`.
-    pub fn prediction(&mut self, t: i64, p: Pending) {
-        self.records.push(Record::Prediction {
-            t,
-            index: self.pending.len(),
-        });
-        self.pending.push(p);
+    /// Where the driver's predictions go: `(t, pending)` into this batch, in order.
+    pub fn predictions(&mut self) -> impl FnMut(i64, Pending) -> Result<(), std::convert::Infallible> + '_ {
+        |t, p| {
+            self.records.push(Record::Prediction {
+                t,
+                index: self.pending.len(),
+            });
+            self.pending.push(p);
+            Ok(())
+        }
     }
 
-    /// Evaluates the batch's predictions on up to `threads` threads, then hands every
-    /// record in order to `write`. Leaves the batch empty for reuse.
-    pub fn flush(
+    /// Evaluates and encodes the batch's predictions on up to `threads` threads (the
+    /// calling one included); [`Self::write_out`] then hands them on.
+    pub fn evaluate(
         &mut self,
         (model, frame_id): (&Model, &str),
         threads: usize,
         output: &Path,
-        mut write: impl FnMut(Out<'_>) -> Result<(), ReplayError>,
     ) -> Result<(), ReplayError> {
         let pending = std::mem::take(&mut self.pending);
-        let parts = evaluate(model, frame_id, pending, threads, output)?;
+        self.parts = evaluate(model, frame_id, pending, threads, output)?;
+        Ok(())
+    }
+
+    /// Hands every record in order to `write` (after [`Self::evaluate`]), and leaves the
+    /// batch empty for reuse.
+    pub fn write_out(&mut self, mut write: impl FnMut(Out<'_>) -> Result<(), ReplayError>) -> Result<(), ReplayError> {
         // the predictions, in order, as (part, index in part)
-        let mut where_ = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
-        for (k, part) in parts.iter().enumerate() {
-            where_.extend((0..part.0.len()).map(|i| (k, i)));
+        let mut at = Vec::with_capacity(self.parts.iter().map(|p| p.0.len()).sum());
+        for (k, part) in self.parts.iter().enumerate() {
+            at.extend((0..part.0.len()).map(|i| (k, i)));
         }
         for r in &self.records {
             match *r {
@@ -124,8 +136,8 @@ impl Batch {
                     bytes: &self.data[a..b],
                 })?,
                 Record::Prediction { t, index } => {
-                    let (k, i) = where_[index];
-                    let (encoded, buf) = &parts[k];
+                    let (k, i) = at[index];
+                    let (encoded, buf) = &self.parts[k];
                     let e = &encoded[i];
                     write(Out::Prediction {
                         t,
@@ -137,6 +149,7 @@ impl Batch {
         }
         self.records.clear();
         self.data.clear();
+        self.parts.clear();
         self.messages = 0;
         Ok(())
     }
@@ -186,19 +199,123 @@ fn evaluate(
 }
 
 fn part(model: &Model, frame_id: &str, pending: Vec<Pending>, output: &Path) -> Result<Part, ReplayError> {
-    let mut buf = Vec::with_capacity(pending.len() * 160);
-    let mut scratch = Vec::with_capacity(256);
+    let mut buf = Vec::with_capacity(pending.len() * 192);
     let mut encoded = Vec::with_capacity(pending.len());
     for p in pending {
         let message = super::driver::complete(model, frame_id, p);
-        cdr::encode_into(&message, &mut scratch)
-            .map_err(|e| ReplayError::output(output, format!("encoding a prediction: {e}")))?;
         let start = buf.len();
-        buf.extend_from_slice(&scratch);
+        cdr::encode_append(&message, &mut buf)
+            .map_err(|e| ReplayError::output(output, format!("encoding a prediction: {e}")))?;
         encoded.push(Encoded {
             message,
             range: (start, buf.len()),
         });
     }
     Ok((encoded, buf))
+}
+
+/// Batches through evaluation while the next one is read: with `threads` ≥ 2 one
+/// evaluation thread (splitting each batch over `threads` threads) works on batch k
+/// while the calling thread reads batch k + 1 and writes batch k − 1; with 1, everything
+/// on the calling thread. At most one batch is being evaluated at a time, so the
+/// evaluation thread never waits to hand its result back.
+pub struct Pipeline<'scope> {
+    model: &'scope Model,
+    frame_id: &'scope str,
+    output: &'scope Path,
+    worker: Option<Worker>,
+    /// An empty batch to fill next.
+    spare: Batch,
+}
+
+struct Worker {
+    tx: SyncSender<Batch>,
+    rx: Receiver<Result<Batch, ReplayError>>,
+    in_flight: bool,
+}
+
+impl<'scope> Pipeline<'scope> {
+    pub fn new<'env>(
+        scope: &'scope Scope<'scope, 'env>,
+        (model, frame_id): (&'env Model, &'env str),
+        threads: usize,
+        output: &'env Path,
+    ) -> Result<Self, ReplayError> {
+        let worker = if threads >= 2 {
+            let (tx, jobs) = sync_channel::<Batch>(1);
+            let (done, rx) = sync_channel::<Result<Batch, ReplayError>>(1);
+            std::thread::Builder::new()
+                .name("predictions".into())
+                .spawn_scoped(scope, move || {
+                    for mut b in jobs {
+                        let r = b.evaluate((model, frame_id), threads, output).map(|()| b);
+                        if done.send(r).is_err() {
+                            return;
+                        }
+                    }
+                })
+                .map_err(|e| ReplayError::output(output, format!("cannot start the prediction thread: {e}")))?;
+            Some(Worker {
+                tx,
+                rx,
+                in_flight: false,
+            })
+        } else {
+            None
+        };
+        Ok(Pipeline {
+            model,
+            frame_id,
+            output,
+            worker,
+            spare: Batch::default(),
+        })
+    }
+
+    /// Takes the full `batch` (leaving an empty one in its place) and writes, through
+    /// `write`, whatever batch has finished evaluating.
+    pub fn submit(
+        &mut self,
+        batch: &mut Batch,
+        write: impl FnMut(Out<'_>) -> Result<(), ReplayError>,
+    ) -> Result<(), ReplayError> {
+        let Some(w) = self.worker.as_mut() else {
+            batch.evaluate((self.model, self.frame_id), 1, self.output)?;
+            return batch.write_out(write);
+        };
+        if w.in_flight {
+            w.in_flight = false;
+            let mut done = Self::receive(w, self.output)?;
+            done.write_out(write)?;
+            self.spare = done;
+        }
+        let full = std::mem::replace(batch, std::mem::take(&mut self.spare));
+        w.tx.send(full)
+            .map_err(|_| ReplayError::output(self.output, "the prediction thread stopped"))?;
+        w.in_flight = true;
+        Ok(())
+    }
+
+    /// Writes the last `batch` and the one still being evaluated, in order.
+    pub fn finish(
+        &mut self,
+        batch: &mut Batch,
+        mut write: impl FnMut(Out<'_>) -> Result<(), ReplayError>,
+    ) -> Result<(), ReplayError> {
+        if let Some(w) = self.worker.as_mut() {
+            if w.in_flight {
+                w.in_flight = false;
+                Self::receive(w, self.output)?.write_out(&mut write)?;
+            }
+        }
+        batch.evaluate((self.model, self.frame_id), 1, self.output)?;
+        batch.write_out(write)
+    }
+
+    fn receive(w: &mut Worker, output: &Path) -> Result<Batch, ReplayError> {
+        match w.rx.recv() {
+            Ok(r) => r,
+            Err(_) => Err(ReplayError::output(output, "the prediction thread panicked")),
+        }
+    }
 }

@@ -32,6 +32,12 @@ pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, CdrError> {
 /// [`encode`] into `out` (cleared first), reusing its allocation.
 pub fn encode_into<T: Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), CdrError> {
     out.clear();
+    encode_append(value, out)
+}
+
+/// [`encode_into`] appending to `out` (the payload starts at `out.len()`; CDR alignment
+/// is relative to the payload's own start, so what was there before does not matter).
+pub fn encode_append<T: Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), CdrError> {
     out.extend_from_slice(&CDR_LE);
     cdr_encoding::to_writer::<T, LittleEndian, _>(&mut *out, value)?;
     Ok(())

@@ -323,72 +323,64 @@ fn replay_pass(
     let mut driver = driver::Driver::new(model, cycle_config.clone());
     let threads = args.threads();
     let out_dir = sink.out.final_dir().to_path_buf();
-    let mut batch = batch::Batch::default();
-    let flush = |batch: &mut batch::Batch, sink: &mut Sink| {
-        batch.flush((model, &cycle_config.frame_id), threads, &out_dir, |o| sink.write(o))
-    };
     let mut counts = [0u64; 2];
     let mut n = 0u64;
     let stop_after = test_stop_after();
-    while let Some(m) = bag.next_message()? {
-        if stop_after == Some(n) {
-            // SAFETY: raise has no memory-safety preconditions.
-            unsafe { libc::raise(libc::SIGSTOP) };
+    std::thread::scope(|scope| -> anyhow::Result<()> {
+        let mut pipe = batch::Pipeline::new(scope, (model, &cycle_config.frame_id), threads, &out_dir)?;
+        let mut batch = batch::Batch::default();
+        while let Some(m) = bag.next_message()? {
+            if stop_after == Some(n) {
+                // SAFETY: raise has no memory-safety preconditions.
+                unsafe { libc::raise(libc::SIGSTOP) };
+            }
+            if INTERRUPTED.load(Ordering::Relaxed) {
+                // the partial output goes when `sink` is dropped
+                let path = sink.out.partial_dir().to_path_buf();
+                return Err(ReplayError::Interrupted { path }.into());
+            }
+            if n.is_multiple_of(8192) {
+                progress.set_position(n);
+            }
+            n += 1;
+            let (k, input) = if m.topic == speed {
+                (0, Input::FlowSpeed)
+            } else if m.topic == aoa {
+                (1, Input::AngleOfAttack)
+            } else {
+                continue;
+            };
+            counts[k] += 1;
+            sink.stats.input(m.log_time);
+            let value = cdr::decode::<Float64>(m.data)
+                .map_err(|e| ReplayError::BadMessage {
+                    path: files[m.file].clone(),
+                    topic: names[k].clone(),
+                    index: counts[k] - 1,
+                    time: m.log_time,
+                    problem: e.to_string(),
+                })?
+                .data;
+            let t = i64::try_from(m.log_time).map_err(|_| {
+                ReplayError::input(
+                    &files[m.file],
+                    format!("log time {} ns is beyond the year 2262", m.log_time),
+                )
+            })?;
+            let Ok(()) = driver.advance_to_pending(t, &mut batch.predictions());
+            if let Some(o) = pass[k] {
+                batch.input(o, m.log_time, m.publish_time, m.sequence, m.data);
+            }
+            let Ok(()) = driver.sample_pending(input, value, t, &mut batch.predictions());
+            batch.messages += 1;
+            if batch.messages >= batch::MESSAGES {
+                pipe.submit(&mut batch, |o| sink.write(o))?;
+            }
         }
-        if INTERRUPTED.load(Ordering::Relaxed) {
-            let partial = sink.out.partial_dir().to_path_buf();
-            drop(sink); // removes the partial output
-            return Err(ReplayError::Interrupted { path: partial }.into());
-        }
-        if n.is_multiple_of(8192) {
-            progress.set_position(n);
-        }
-        n += 1;
-        let (k, input) = if m.topic == speed {
-            (0, Input::FlowSpeed)
-        } else if m.topic == aoa {
-            (1, Input::AngleOfAttack)
-        } else {
-            continue;
-        };
-        counts[k] += 1;
-        sink.stats.input(m.log_time);
-        let value = cdr::decode::<Float64>(m.data)
-            .map_err(|e| ReplayError::BadMessage {
-                path: files[m.file].clone(),
-                topic: names[k].clone(),
-                index: counts[k] - 1,
-                time: m.log_time,
-                problem: e.to_string(),
-            })?
-            .data;
-        let t = i64::try_from(m.log_time).map_err(|_| {
-            ReplayError::input(
-                &files[m.file],
-                format!("log time {} ns is beyond the year 2262", m.log_time),
-            )
-        })?;
-        let Ok(()) = driver.advance_to_pending(t, &mut |t, p| {
-            batch.prediction(t, p);
-            Ok::<(), std::convert::Infallible>(())
-        });
-        if let Some(o) = pass[k] {
-            batch.input(o, m.log_time, m.publish_time, m.sequence, m.data);
-        }
-        let Ok(()) = driver.sample_pending(input, value, t, &mut |t, p| {
-            batch.prediction(t, p);
-            Ok::<(), std::convert::Infallible>(())
-        });
-        batch.messages += 1;
-        if batch.messages >= batch::MESSAGES {
-            flush(&mut batch, &mut sink)?;
-        }
-    }
-    let Ok(()) = driver.finish_pending(&mut |t, p| {
-        batch.prediction(t, p);
-        Ok::<(), std::convert::Infallible>(())
-    });
-    flush(&mut batch, &mut sink)?;
+        let Ok(()) = driver.finish_pending(&mut batch.predictions());
+        pipe.finish(&mut batch, |o| sink.write(o))?;
+        Ok(())
+    })?;
     progress.finish_and_clear();
     if INTERRUPTED.load(Ordering::SeqCst) {
         let partial = sink.out.partial_dir().to_path_buf();
