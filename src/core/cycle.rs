@@ -16,7 +16,7 @@
 //!   prediction `STALE_INPUT` (numbers from the held samples, never presented as fresh).
 //! - Status precedence: invalid > stale > below speed floor > outside validated range > ok.
 
-use crate::model::{check_query, Model, Prediction, QueryError};
+use crate::model::{check_query, Model, Prediction, QueryError, SpeedPoint};
 use crate::msgs::{Header, LiftPrediction, Time};
 
 /// When predictions are made.
@@ -90,9 +90,20 @@ impl Request {
     /// The published message: stamped with the newer arrival time, `STALE_INPUT` when a
     /// held sample is older than the timeout at `now`, otherwise the model's status.
     pub fn complete(&self, model: &Model, frame_id: &str) -> LiftPrediction {
+        self.complete_reusing(model, frame_id, &mut None)
+    }
+
+    /// [`Self::complete`], reusing `speed` ([`Model::at_speed`]) when it was made for this
+    /// request's flow speed and keeping the one made otherwise: the same message (the model
+    /// does the same arithmetic), less work while the speed holds.
+    pub fn complete_reusing(&self, model: &Model, frame_id: &str, speed: &mut Option<SpeedPoint>) -> LiftPrediction {
         let (tu, ta, now) = (self.speed_time, self.angle_time, self.now);
         let stamp = tu.max(ta);
-        let p = match model.evaluate(self.flow_speed, self.angle_of_attack) {
+        let at = match speed {
+            Some(s) if s.flow_speed().to_bits() == self.flow_speed.to_bits() => Ok(*s),
+            _ => model.at_speed(self.flow_speed).inspect(|s| *speed = Some(*s)),
+        };
+        let p = match at.and_then(|s| model.evaluate_at_speed(&s, self.angle_of_attack)) {
             Ok(p) => p,
             // unreachable for held (validated) samples; reported, never a panic
             Err(e) => return invalid_message(stamp, frame_id, format!("invalid input: {e}")),

@@ -34,6 +34,33 @@ pub enum Downwash {
     Uniform,
 }
 
+/// The flow speed's part of a per-cycle query ([`Model::at_speed`]), reusable for every
+/// angle at that speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedPoint {
+    flow_speed: f64,
+    flags: Flags,
+    /// The speed table's interpolation weights and the stall summary at this speed; none
+    /// for a model built without a speed table (queries then go to the direct path).
+    table: Option<TablePoint>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TablePoint {
+    base: usize,
+    w: [f64; 4],
+    i: usize,
+    tt: f64,
+    summary: StallSummary,
+}
+
+impl SpeedPoint {
+    /// The flow speed it was made for, m/s.
+    pub fn flow_speed(&self) -> f64 {
+        self.flow_speed
+    }
+}
+
 /// Conditions under which a result was computed but should be read with care (MODEL.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Flags {
@@ -1039,14 +1066,76 @@ impl Model {
     /// speed table (no separation search). About a microsecond (see `cargo bench`).
     pub fn evaluate(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
-        if self.table.nodes == 0 {
-            return self.evaluate_direct(flow_speed, angle_of_attack);
-        }
+        self.evaluate_at(&self.speed_point(flow_speed), angle_of_attack)
+    }
+
+    /// The part of [`Self::evaluate`] that depends on the flow speed alone: kept by a caller
+    /// whose speed does not change from one query to the next (the replay while the
+    /// recorded speed holds), then [`Self::evaluate_at`] per angle. `evaluate(u, α)` is
+    /// exactly `evaluate_at(&speed_point(u), α)`: the same arithmetic in the same order.
+    pub fn at_speed(&self, flow_speed: f64) -> Result<SpeedPoint, QueryError> {
+        check_query(flow_speed, 0.0)?;
+        Ok(self.speed_point(flow_speed))
+    }
+
+    /// [`Self::evaluate`] at the speed of `s` (from [`Self::at_speed`]).
+    pub fn evaluate_at_speed(&self, s: &SpeedPoint, angle_of_attack: f64) -> Result<Prediction, QueryError> {
+        check_query(s.flow_speed, angle_of_attack)?;
+        self.evaluate_at(s, angle_of_attack)
+    }
+
+    /// The speed's part of the query, for a valid `flow_speed`.
+    fn speed_point(&self, flow_speed: f64) -> SpeedPoint {
         let (u, flags) = self.stall_speed(flow_speed);
+        if self.table.nodes == 0 {
+            return SpeedPoint {
+                flow_speed,
+                flags,
+                table: None,
+            };
+        }
         let t = &self.table;
         let x = t.pos(u);
         let (base, w) = lagrange4(x, t.nodes);
         let (i, tt) = t.interval(x);
+        let (sb, sw, lw) = t.sub_weights(x);
+        let lv = &t.sub_levels[sb..sb + 4];
+        let mut best = (0.0, f64::MIN);
+        for &entry in &t.sub_stencil_candidates[sb] {
+            let c = (entry & !LINEAR) as usize;
+            let w = if entry & LINEAR == 0 { &sw } else { &lw };
+            let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
+            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
+            if cl > best.1 {
+                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
+            }
+        }
+        let summary = StallSummary {
+            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
+            alpha_clmax: best.0,
+            cl_max: best.1,
+            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
+        };
+        SpeedPoint {
+            flow_speed,
+            flags,
+            table: Some(TablePoint {
+                base,
+                w,
+                i,
+                tt,
+                summary,
+            }),
+        }
+    }
+
+    /// The angle's part of the query, at a valid angle.
+    fn evaluate_at(&self, s: &SpeedPoint, angle_of_attack: f64) -> Result<Prediction, QueryError> {
+        let Some(p) = &s.table else {
+            return self.evaluate_direct(s.flow_speed, angle_of_attack);
+        };
+        let t = &self.table;
+        let (base, w, i, tt) = (p.base, p.w, p.i, p.tt);
         let a = angle_of_attack.abs();
         let n_st = self.wing.stations.len();
         let bounds = &t.bounds[i * n_st..(i + 1) * n_st];
@@ -1072,25 +1161,13 @@ impl Model {
             };
             acc.add(st, &e);
         }
-        let (sb, sw, lw) = t.sub_weights(x);
-        let lv = &t.sub_levels[sb..sb + 4];
-        let mut best = (0.0, f64::MIN);
-        for &entry in &t.sub_stencil_candidates[sb] {
-            let c = (entry & !LINEAR) as usize;
-            let w = if entry & LINEAR == 0 { &sw } else { &lw };
-            let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
-            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
-            if cl > best.1 {
-                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
-            }
-        }
-        let summary = StallSummary {
-            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
-            alpha_clmax: best.0,
-            cl_max: best.1,
-            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
-        };
-        Ok(self.finish(flow_speed, angle_of_attack, acc.finish(self.wing.area), summary, flags))
+        Ok(self.finish(
+            s.flow_speed,
+            angle_of_attack,
+            acc.finish(self.wing.area),
+            p.summary,
+            s.flags,
+        ))
     }
 
     /// The same query by the direct computation: a fresh separation search at every station

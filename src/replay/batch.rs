@@ -201,8 +201,12 @@ fn evaluate(
 fn part(model: &Model, frame_id: &str, pending: Vec<Pending>, output: &Path) -> Result<Part, ReplayError> {
     let mut buf = Vec::with_capacity(pending.len() * 192);
     let mut encoded = Vec::with_capacity(pending.len());
+    let mut speed = None;
     for p in pending {
-        let message = super::driver::complete(model, frame_id, p);
+        let message = match p {
+            Pending::Done(m) => m,
+            Pending::Evaluate(r) => r.complete_reusing(model, frame_id, &mut speed),
+        };
         let start = buf.len();
         cdr::encode_append(&message, &mut buf)
             .map_err(|e| ReplayError::output(output, format!("encoding a prediction: {e}")))?;
