@@ -118,3 +118,36 @@ fn the_node_warns_once_about_what_its_params_files_do_not_declare() {
         "{log}"
     );
 }
+
+/// Issue 9 item 3: the largest values the declarations allow (minutes of both cores) are
+/// refused at once through set_parameters, the reason naming the parameter and the budget;
+/// the node keeps its values and still accepts a cheap geometry. Expected names and values
+/// are the ones written here.
+#[test]
+fn geometries_over_the_build_budget_are_refused_through_set_parameters() {
+    assert_isolated();
+    let d = unique_domain_id(BASE);
+    let _n = NodeProc::start(d, &[]);
+    let lines = run_peer("params_budget_peer.py", d, &["/flipper_lift"], Duration::from_secs(180));
+    let sets: Vec<&Value> = lines.iter().filter(|l| l["kind"] == "set").collect();
+    assert_eq!(sets.len(), 3, "{lines:?}");
+    for s in sets {
+        let name = s["name"].as_str().unwrap();
+        let reason = s["reason"].as_str().unwrap();
+        assert_eq!(s["ok"], false, "{name} must be refused: {s:?}");
+        assert!(
+            reason.contains(name) && reason.contains("numerics.build_budget"),
+            "{name}: {reason}"
+        );
+        // refused before building: the default build alone takes about 0.5 s, these minutes
+        assert!(f(&s["seconds"]) < 5.0, "{name} answered after {} s", s["seconds"]);
+    }
+    let after = lines.iter().find(|l| l["kind"] == "after").expect("after");
+    assert_eq!(
+        after["values"],
+        serde_json::json!([0, 0, 36]),
+        "the node's values are kept"
+    );
+    let cheap = lines.iter().find(|l| l["kind"] == "cheap").expect("cheap");
+    assert_eq!(cheap["ok"], true, "{cheap:?}");
+}

@@ -6,6 +6,7 @@
 //! the whole lift curve at one speed.
 
 pub mod breaks;
+pub mod cost;
 pub mod error;
 pub mod joukowski;
 pub mod lift;

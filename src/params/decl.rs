@@ -18,6 +18,12 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Default of `cycle.rate_hz`.
 pub const DEFAULT_RATE_HZ: f64 = 100.0;
 
+/// Default of `numerics.build_budget`, estimated CPU seconds of a model build
+/// ([`crate::model::cost`]): ten times the default humpback's (about 1 s), room for every
+/// shipped params file and for four times the default stations, while the largest values the
+/// declarations allow (minutes of both cores) are refused before anything is built.
+pub const DEFAULT_BUILD_BUDGET: f64 = 10.0;
+
 /// Input reliability.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reliability {
@@ -95,6 +101,9 @@ pub struct Config {
     pub fin_joint: String,
     /// `fin.position`, `fin.orientation_rpy`.
     pub fin: FinPose,
+    /// `numerics.build_budget`: the largest estimated build cost accepted, CPU s; 0 = no
+    /// limit. Kept out of [`ModelParams`]: it is no geometry, so changing it rebuilds nothing.
+    pub build_budget: f64,
 }
 
 impl Default for Config {
@@ -116,6 +125,7 @@ impl Default for Config {
             inputs_mode: InputsMode::Scalar,
             fin_joint: "fin_joint".into(),
             fin: FinPose::default(),
+            build_budget: DEFAULT_BUILD_BUDGET,
         }
     }
 }
@@ -457,6 +467,9 @@ pub static PARAMS: &[ParamSpec] = &[
     )
     .range(-7.0, 7.0)
     .length(3),
+    // ---- model: build cost (issue 9)
+    double!("numerics.build_budget", "s", build_budget, "largest estimated model build accepted, CPU seconds of the reference 2-core machine (model::cost; about 1 for the default flipper); a geometry estimated above it is refused before building, naming the costly parameters; 0 = no limit")
+        .range(0.0, 1e6),
 ];
 
 /// Every parameter, in the order they are listed.
@@ -484,9 +497,13 @@ impl Config {
         Ok(c)
     }
 
-    /// The whole-configuration checks: the model's own, then the lift-curve grid.
+    /// The whole-configuration checks: the model's own, the estimated build cost against
+    /// `numerics.build_budget` (before anything is built), then the lift-curve grid.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.model.validate().map_err(|e| ParamError::Invalid(e.to_string()))?;
+        crate::model::cost::estimate(&self.model)
+            .check(self.build_budget)
+            .map_err(|e| ParamError::Invalid(e.to_string()))?;
         if self.curve.alpha_max < self.curve.alpha_min {
             return Err(ParamError::Invalid(format!(
                 "curve.alpha_max ({}) must be >= curve.alpha_min ({})",
