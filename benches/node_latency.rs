@@ -9,6 +9,16 @@
 //!     ip route add 224.0.0.0/4 dev lo; cargo bench --offline --bench node_latency'
 //! Build first outside the namespace (`cargo bench --no-run`). `-- --quick` (or
 //! NODE_LATENCY_QUICK=1) shortens every phase (the 60 s 1 kHz load run becomes 5 s).
+//!
+//! Two more modes (issue 9), each instead of the above:
+//! - `-- --rebuild`: prediction latency at rest, then while an rclpy peer
+//!   (tests/peers/rebuild_peer.py, `FLIPPER_LIFT_PEERS`) keeps the node rebuilding an
+//!   accepted but costly geometry (numerics.stations 4000 / 4002 in turn, about 2 s of both
+//!   cores each); p50/p99 of both and the ratio of the p99s (target <= 2).
+//! - `-- --soak [--minutes N]` (default 10): 1 kHz reliable input (the node with
+//!   `inputs.reliability reliable`) for N minutes; a per-minute table of sent, received,
+//!   lost, p50/p99 latency and the node's VmRSS. Targets: 0 lost, RSS growth < 1 MiB after
+//!   the first minute, p99 stable.
 
 use flipper_lift::msgs::{Float64, LiftPrediction};
 use futures::StreamExt;
@@ -20,6 +30,11 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 const AOA_STEP: f64 = 1e-6; // sample i carries angle i * 1e-6 rad (< 0.1 rad for 60000 samples)
+/// The soak's step: 1e-7 rad, so that 10 minutes at 1 kHz stay below 0.06 rad.
+const SOAK_STEP: f64 = 1e-7;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 fn isolated() -> bool {
     let text = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
@@ -127,10 +142,15 @@ struct Run {
     latencies: Vec<f64>,
     sent: usize,
     received: usize,
+    /// The latency of sample i, if its prediction came back.
+    by_index: Vec<Option<f64>>,
+    /// When sample 0 was due.
+    started: Instant,
 }
 
-/// Sends `n` angles at `rate` Hz (after one flow speed) and times each prediction.
-fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
+/// Sends `n` angles at `rate` Hz (after one flow speed; sample i carries i · `step` rad) and
+/// times each prediction.
+fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64) -> Run {
     let ts = topic(node, "/flow_speed", "std_msgs", "Float64", &qos(10));
     let ta = topic(node, "/angle_of_attack", "std_msgs", "Float64", &qos(10));
     let tp = topic(
@@ -165,12 +185,13 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
         .enable_all()
         .build()
         .expect("runtime");
+    let started = Instant::now();
     let sender = {
         let sent_at = sent_at.clone();
         let done = done.clone();
         std::thread::spawn(move || {
             let period = Duration::from_secs_f64(1.0 / rate);
-            let start = Instant::now();
+            let start = started;
             for i in 0..n {
                 let due = start + period * i as u32;
                 let now = Instant::now();
@@ -181,16 +202,14 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
                 if let Ok(mut v) = sent_at.lock() {
                     v[i] = Some(t);
                 }
-                let _ = aoa.publish(Float64 {
-                    data: i as f64 * AOA_STEP,
-                });
+                let _ = aoa.publish(Float64 { data: i as f64 * step });
             }
             done.store(true, Ordering::SeqCst);
             drop(speed);
         })
     };
     let mut lat = Vec::with_capacity(n);
-    let mut seen = vec![false; n];
+    let mut by_index = vec![None; n];
     rt.block_on(async {
         let s = sub.async_stream();
         futures::pin_mut!(s);
@@ -199,11 +218,12 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
             match tokio::time::timeout(Duration::from_millis(200), s.next()).await {
                 Ok(Some(Ok((p, _)))) => {
                     let t = Instant::now();
-                    let i = (p.angle_of_attack / AOA_STEP).round() as usize;
-                    if i < n && !seen[i] {
+                    let i = (p.angle_of_attack / step).round() as usize;
+                    if i < n && by_index[i].is_none() {
                         if let Some(t_sent) = sent_at.lock().ok().and_then(|v| v[i]) {
-                            seen[i] = true;
-                            lat.push((t - t_sent).as_secs_f64());
+                            let l = (t - t_sent).as_secs_f64();
+                            by_index[i] = Some(l);
+                            lat.push(l);
                         }
                     }
                     if lat.len() == n {
@@ -226,6 +246,8 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
         received: lat.len(),
         latencies: lat,
         sent: n,
+        by_index,
+        started,
     }
 }
 
@@ -237,7 +259,8 @@ fn pct(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
-fn report(name: &str, r: &mut Run) -> f64 {
+/// Prints one line for the run; returns its (p50, p99), s.
+fn report(name: &str, r: &mut Run) -> (f64, f64) {
     let p50 = pct(&mut r.latencies, 0.5);
     let p99 = pct(&mut r.latencies, 0.99);
     let max = pct(&mut r.latencies, 1.0);
@@ -250,7 +273,132 @@ fn report(name: &str, r: &mut Run) -> f64 {
         p99 * 1e6,
         max * 1e6
     );
-    p50
+    (p50, p99)
+}
+
+/// Starts the node on `domain` with `-p` assignments `params`.
+fn start_node(domain: u16, params: &[&str]) -> Proc {
+    let mut args = vec!["node", "--ros-args"];
+    for p in params {
+        args.extend(["-p", p]);
+    }
+    Proc(
+        Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
+            .args(&args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start the node"),
+    )
+}
+
+/// `--rebuild`: p99 at rest against p99 while the node keeps rebuilding.
+fn rebuild_mode(n_lat: usize, lat_rate: f64) {
+    let (a, b) = ("4000", "4002");
+    let d = 154;
+    let _n = start_node(d, &["inputs.timeout:=100.0"]);
+    let mut peer = make_node(d, "bench_peer_rebuild");
+    let mut rest = measure(&mut peer, n_lat, lat_rate, Duration::from_millis(500), AOA_STEP);
+    let (_, rest_p99) = report("at rest", &mut rest);
+    let mut py = common::python();
+    let mut child = py
+        .arg(common::peer_script("rebuild_peer.py"))
+        .args(["/flipper_lift", a, b])
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start tests/peers/rebuild_peer.py");
+    let stdout = child.stdout.take().expect("peer stdout");
+    let lines = std::thread::spawn(move || {
+        use std::io::BufRead;
+        std::io::BufReader::new(stdout)
+            .lines()
+            .map_while(Result::ok)
+            .collect::<Vec<String>>()
+    });
+    // the first build takes a moment to start: measure once it runs
+    std::thread::sleep(Duration::from_secs(5));
+    let mut during = measure(&mut peer, n_lat, lat_rate, Duration::ZERO, AOA_STEP);
+    let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
+    let _ = child.wait();
+    let (_, during_p99) = report("during rebuilds", &mut during);
+    let lines = lines.join().unwrap_or_default();
+    let sets: Vec<serde_json::Value> = lines
+        .iter()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|v| v["kind"] == "set")
+        .collect();
+    let ok = sets.iter().filter(|v| v["ok"] == true).count();
+    let secs: Vec<f64> = sets.iter().filter_map(|v| v["seconds"].as_f64()).collect();
+    println!(
+        "rebuilds (numerics.stations {a} / {b}) answered during the run: {} ({ok} accepted), {:.2} s each on average",
+        sets.len(),
+        secs.iter().sum::<f64>() / secs.len().max(1) as f64
+    );
+    println!(
+        "p99 during rebuilds / p99 at rest = {:.2} (target <= 2)",
+        during_p99 / rest_p99
+    );
+}
+
+/// `--soak`: 1 kHz reliable for `minutes`, a per-minute table.
+fn soak_mode(minutes: usize) {
+    let d = 155;
+    let n = start_node(d, &["inputs.timeout:=3600.0", "inputs.reliability:=reliable"]);
+    let pid = n.0.id();
+    let mut peer = make_node(d, "bench_peer_soak");
+    let stop = Arc::new(AtomicBool::new(false));
+    let sampler = {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            while !stop.load(Ordering::SeqCst) {
+                v.push((Instant::now(), rss_kib(pid).0));
+                std::thread::sleep(Duration::from_millis(500));
+            }
+            v
+        })
+    };
+    let per_min = 60_000;
+    let r = measure(
+        &mut peer,
+        per_min * minutes,
+        1000.0,
+        Duration::from_millis(500),
+        SOAK_STEP,
+    );
+    stop.store(true, Ordering::SeqCst);
+    let rss = sampler.join().unwrap_or_default();
+    println!("| minute | sent | received | lost | p50 us | p99 us | max us | node VmRSS MiB |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut rss_by_min = Vec::new();
+    for m in 0..minutes {
+        let w = &r.by_index[m * per_min..(m + 1) * per_min];
+        let mut l: Vec<f64> = w.iter().flatten().copied().collect();
+        let end = r.started + Duration::from_secs(60 * (m as u64 + 1));
+        let kib = rss.iter().rev().find(|(t, _)| *t <= end).map_or(0, |x| x.1);
+        rss_by_min.push(kib);
+        println!(
+            "| {} | {per_min} | {} | {} | {:.0} | {:.0} | {:.0} | {:.2} |",
+            m + 1,
+            l.len(),
+            per_min - l.len(),
+            pct(&mut l, 0.5) * 1e6,
+            pct(&mut l, 0.99) * 1e6,
+            pct(&mut l, 1.0) * 1e6,
+            kib as f64 / 1024.0
+        );
+    }
+    let lost = r.sent - r.received;
+    let growth = rss_by_min.last().copied().unwrap_or(0) as f64 - rss_by_min.first().copied().unwrap_or(0) as f64;
+    println!(
+        "soak: {minutes} min, {} sent, {lost} lost (target 0); RSS growth after the first minute {:.3} MiB (target < 1 MiB)",
+        r.sent,
+        growth / 1024.0
+    );
 }
 
 fn main() {
@@ -271,25 +419,28 @@ fn main() {
     let quick = args.iter().any(|a| a == "--quick") || std::env::var("NODE_LATENCY_QUICK").is_ok_and(|v| v == "1");
     let (n_lat, load_secs) = if quick { (500, 5) } else { (3000, 60) };
     let lat_rate = 200.0;
-    let bin = env!("CARGO_BIN_EXE_flipper_lift");
+    if args.iter().any(|a| a == "--rebuild") {
+        println!("node_latency --rebuild: {n_lat} samples at {lat_rate} Hz at rest, then during rebuilds");
+        rebuild_mode(n_lat, lat_rate);
+        return;
+    }
+    if args.iter().any(|a| a == "--soak") {
+        let minutes = args
+            .iter()
+            .position(|a| a == "--minutes")
+            .and_then(|i| args.get(i + 1))
+            .and_then(|m| m.parse().ok())
+            .unwrap_or(10);
+        println!("node_latency --soak: 1 kHz reliable input for {minutes} min");
+        soak_mode(minutes);
+        return;
+    }
     let me = std::env::current_exe().expect("own path");
     println!(
         "node_latency: {} mode; latency runs {n_lat} samples at {lat_rate} Hz; load run 1 kHz for {load_secs} s",
         if quick { "quick" } else { "full" }
     );
 
-    let start_node = |domain: u16| {
-        Proc(
-            Command::new(bin)
-                .args(["node", "--ros-args", "-p", "inputs.timeout:=100.0"])
-                .env("ROS_DOMAIN_ID", domain.to_string())
-                .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .spawn()
-                .expect("start the node"),
-        )
-    };
     let start_relay = |domain: u16| {
         Proc(
             Command::new(&me)
@@ -308,22 +459,22 @@ fn main() {
     {
         let _r = start_relay(150);
         let mut peer = make_node(150, "bench_peer_relay_a");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        relay_p50.push(report("echo relay (baseline) #1", &mut r));
+        let mut r = measure(&mut peer, n_lat, lat_rate, warm, AOA_STEP);
+        relay_p50.push(report("echo relay (baseline) #1", &mut r).0);
     }
     let node_rss;
     {
-        let n = start_node(151);
+        let n = start_node(151, &["inputs.timeout:=100.0"]);
         let mut peer = make_node(151, "bench_peer_node");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        node_p50 = report("flipper_lift node", &mut r);
+        let mut r = measure(&mut peer, n_lat, lat_rate, warm, AOA_STEP);
+        node_p50 = report("flipper_lift node", &mut r).0;
         node_rss = rss_kib(n.0.id());
     }
     {
         let _r = start_relay(152);
         let mut peer = make_node(152, "bench_peer_relay_b");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        relay_p50.push(report("echo relay (baseline) #2", &mut r));
+        let mut r = measure(&mut peer, n_lat, lat_rate, warm, AOA_STEP);
+        relay_p50.push(report("echo relay (baseline) #2", &mut r).0);
     }
     let base = relay_p50.iter().sum::<f64>() / relay_p50.len() as f64;
     println!(
@@ -335,9 +486,9 @@ fn main() {
 
     // 2. load: 1 kHz reliable for load_secs, no prediction may be lost
     {
-        let n = start_node(153);
+        let n = start_node(153, &["inputs.timeout:=100.0"]);
         let mut peer = make_node(153, "bench_peer_load");
-        let mut r = measure(&mut peer, 1000 * load_secs, 1000.0, warm);
+        let mut r = measure(&mut peer, 1000 * load_secs, 1000.0, warm, AOA_STEP);
         let lost = r.sent - r.received;
         report("node at 1 kHz (load)", &mut r);
         let rss = rss_kib(n.0.id());
