@@ -41,11 +41,11 @@ fn main() -> ExitCode {
         match Cli::parse().command {
             None => node::run(node::NodeArgs::default()),
             Some(Command::Node(a)) => node::run(a),
-            Some(Command::Curve(a)) => cli::curve::run(a),
-            Some(Command::Span(a)) => cli::span::run(a),
-            Some(Command::Figures(a)) => cli::figures::run(a),
-            Some(Command::Replay(a)) => replay::run(a),
-            Some(Command::Params(a)) => cli::params::run(a),
+            Some(Command::Curve(a)) => cli::curve::run(a).map_err(anyhow::Error::from),
+            Some(Command::Span(a)) => cli::span::run(a).map_err(anyhow::Error::from),
+            Some(Command::Figures(a)) => cli::figures::run(a).map_err(anyhow::Error::from),
+            Some(Command::Replay(a)) => replay::run(a).map_err(anyhow::Error::from),
+            Some(Command::Params(a)) => cli::params::run(a).map_err(anyhow::Error::from),
         }
     };
     match result {

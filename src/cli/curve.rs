@@ -1,9 +1,9 @@
 //! `flipper_lift curve`: the lift curve C_L(α) and stall fraction at one speed, as a table,
 //! CSV or SVG, computed directly (a fresh separation search at every station).
 
+use super::error::{arg, build, Result};
 use super::plot::{write_svg, Panel, Series, COLORS};
 use crate::model::{Downwash, Model};
-use anyhow::{bail, Context, Result};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -71,37 +71,37 @@ pub fn parse_angles_deg(text: &str) -> Result<Vec<f64>> {
         let v: f64 = s
             .trim()
             .parse()
-            .with_context(|| format!("--alpha-deg: '{s}' is not a number"))?;
+            .map_err(|e| arg(format!("--alpha-deg: '{s}' is not a number: {e}")))?;
         if !v.is_finite() {
-            bail!("--alpha-deg: '{s}' is not finite");
+            return Err(arg(format!("--alpha-deg: '{s}' is not finite")));
         }
         Ok(v)
     };
     let v: Vec<f64> = if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
         if parts.len() != 3 {
-            bail!("--alpha-deg: '{text}' is not START:STOP:STEP");
+            return Err(arg(format!("--alpha-deg: '{text}' is not START:STOP:STEP")));
         }
         let (a, b, st) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
         if st <= 0.0 {
-            bail!("--alpha-deg: STEP must be > 0, got {st}");
+            return Err(arg(format!("--alpha-deg: STEP must be > 0, got {st}")));
         }
         if b < a {
-            bail!("--alpha-deg: STOP {b} is below START {a}");
+            return Err(arg(format!("--alpha-deg: STOP {b} is below START {a}")));
         }
         let n = ((b - a) / st + 1e-9).floor() as usize + 1;
         if n > MAX_ANGLES {
-            bail!("--alpha-deg: {n} angles is more than {MAX_ANGLES}");
+            return Err(arg(format!("--alpha-deg: {n} angles is more than {MAX_ANGLES}")));
         }
         (0..n).map(|i| a + st * i as f64).collect()
     } else {
         text.split(',').map(num).collect::<Result<_>>()?
     };
     if v.is_empty() {
-        bail!("--alpha-deg: no angles");
+        return Err(arg(format!("--alpha-deg: no angles")));
     }
     if let Some(bad) = v.iter().find(|a| a.abs() >= 90.0) {
-        bail!("--alpha-deg: {bad} deg is outside (-90, 90)");
+        return Err(arg(format!("--alpha-deg: {bad} deg is outside (-90, 90)")));
     }
     Ok(v)
 }
@@ -111,7 +111,7 @@ pub fn run(a: CurveArgs) -> Result<()> {
     let params = a.fin.load()?;
     let alphas_deg = parse_angles_deg(&a.alpha_deg)?;
     let alphas: Vec<f64> = alphas_deg.iter().map(|d| d.to_radians()).collect();
-    let model = Model::without_speed_table(&params, a.downwash.into()).context("building the model")?;
+    let model = Model::without_speed_table(&params, a.downwash.into()).map_err(build)?;
     let curve = model.curve(a.fin.speed, &alphas)?;
     let mut out = String::new();
     if a.csv {

@@ -1,10 +1,10 @@
 //! `flipper_lift figures --out DIR`: the paper's Fig. 2, 3(a), 3(b) and 4(a) recomputed with
 //! this model, each as CSV and SVG (MODEL.md §8 says what they show).
 
+use super::error::{arg, CliError, Result};
 use super::plot::{write_svg, Panel, Series, COLORS};
 use crate::model::joukowski::Section;
 use crate::model::{Downwash, Model, ModelParams};
-use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -20,13 +20,18 @@ pub struct FiguresArgs {
 }
 
 fn model(eta: f64, k: u32, downwash: Downwash) -> Result<Model> {
-    Model::without_speed_table(&ModelParams::default().with_bumps(eta, k), downwash)
-        .with_context(|| format!("building the model for eta = {eta}, k = {k}"))
+    Model::without_speed_table(&ModelParams::default().with_bumps(eta, k), downwash).map_err(|err| CliError::Build {
+        what: format!("building the model for eta = {eta}, k = {k}"),
+        err,
+    })
 }
 
 fn write(dir: &Path, name: &str, csv: &str, panels: &[Panel]) -> Result<()> {
     let c = dir.join(format!("{name}.csv"));
-    std::fs::write(&c, csv).with_context(|| format!("writing {}", c.display()))?;
+    std::fs::write(&c, csv).map_err(|err| CliError::Io {
+        what: format!("writing {}", c.display()),
+        err,
+    })?;
     write_svg(&dir.join(format!("{name}.svg")), panels, 760, 440)?;
     eprintln!("wrote {} and {name}.svg", c.display());
     Ok(())
@@ -213,9 +218,12 @@ fn fig4a(dir: &Path, speed: f64) -> Result<()> {
 /// Runs `flipper_lift figures`.
 pub fn run(a: FiguresArgs) -> Result<()> {
     if !(a.speed.is_finite() && a.speed > 0.0) {
-        anyhow::bail!("--speed must be a finite speed > 0 m/s, got {}", a.speed);
+        return Err(arg(format!("--speed must be a finite speed > 0 m/s, got {}", a.speed)));
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out).map_err(|err| CliError::Io {
+        what: format!("creating {}", a.out.display()),
+        err,
+    })?;
     fig2(&a.out)?;
     fig3a(&a.out, a.speed)?;
     fig3b(&a.out, a.speed)?;

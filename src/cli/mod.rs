@@ -2,6 +2,7 @@
 //! shared by every command that takes `--params FILE --set NAME=VALUE`.
 
 pub mod curve;
+pub mod error;
 pub mod figures;
 pub mod plot;
 pub mod span;
@@ -71,9 +72,12 @@ pub struct FinArgs {
 
 impl FinArgs {
     /// The model parameters ([`load_config_noting`]), after checking the speed.
-    pub fn load(&self) -> anyhow::Result<ModelParams> {
+    pub fn load(&self) -> error::Result<ModelParams> {
         if !(self.speed.is_finite() && self.speed > 0.0) {
-            anyhow::bail!("--speed must be a finite speed > 0 m/s, got {}", self.speed);
+            return Err(error::arg(format!(
+                "--speed must be a finite speed > 0 m/s, got {}",
+                self.speed
+            )));
         }
         Ok(load_config_noting(self.params.as_deref(), &self.set)?.config.model)
     }

@@ -19,14 +19,14 @@ pub struct ParamsArgs {
 
 /// The text `flipper_lift params` prints for these ROS arguments, and the warnings it
 /// writes to stderr.
-pub fn render(ros_args: &[String]) -> anyhow::Result<(String, Vec<String>)> {
+pub fn render(ros_args: &[String]) -> Result<(String, Vec<String>), super::error::CliError> {
     let ros = RosArgs::parse(ros_args)?;
     let loaded = load_ros(&ros)?;
     Ok((loaded.dump(&ros.fqn()), loaded.warnings()))
 }
 
 /// Runs `flipper_lift params`.
-pub fn run(a: ParamsArgs) -> anyhow::Result<()> {
+pub fn run(a: ParamsArgs) -> Result<(), super::error::CliError> {
     if a.markdown {
         print!("{}", crate::params::markdown_table());
         return Ok(());

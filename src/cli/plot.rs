@@ -1,6 +1,6 @@
 //! SVG line charts (plotters, SVG backend: no fonts or system libraries needed).
 
-use anyhow::{anyhow, Result};
+use super::error::{CliError, Result};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -48,7 +48,10 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Draws the panels stacked vertically into an SVG file.
 pub fn write_svg(path: &Path, panels: &[Panel], width: u32, panel_height: u32) -> Result<()> {
-    let err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
+    let err = |e: &dyn std::fmt::Display| CliError::Draw {
+        path: path.to_path_buf(),
+        problem: e.to_string(),
+    };
     let root = SVGBackend::new(path, (width, panel_height * panels.len() as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let areas = root.split_evenly((panels.len(), 1));

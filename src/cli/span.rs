@@ -2,9 +2,9 @@
 //! station over the whole span −s…s, computed directly (a fresh separation search at every
 //! station): where the fin stalls first, and how the lift is spread along it.
 
+use super::error::{arg, build, Result};
 use super::plot::{write_svg, Panel, Series, COLORS};
 use crate::model::{Downwash, Model};
-use anyhow::{bail, Context, Result};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -32,10 +32,13 @@ pub const CSV_HEADER: &str = "y,chord,thickness_ratio,g,alpha_stall_deg,stalled,
 pub fn run(a: SpanArgs) -> Result<()> {
     let params = a.fin.load()?;
     if !(a.alpha_deg.is_finite() && a.alpha_deg.abs() < 90.0) {
-        bail!("--alpha-deg must be finite and inside (-90, 90), got {}", a.alpha_deg);
+        return Err(arg(format!(
+            "--alpha-deg must be finite and inside (-90, 90), got {}",
+            a.alpha_deg
+        )));
     }
     let alpha = a.alpha_deg.to_radians();
-    let model = Model::without_speed_table(&params, Downwash::Full).context("building the model")?;
+    let model = Model::without_speed_table(&params, Downwash::Full).map_err(build)?;
     let rows = model.span(a.fin.speed, alpha)?;
     let mut out = String::new();
     if a.csv {

@@ -43,6 +43,19 @@ pub enum ReplayError {
     Unordered { path: PathBuf },
     #[error("interrupted; no output was finished ({} removed)", path.display())]
     Interrupted { path: PathBuf },
+    /// Command-line arguments that contradict each other (topics, output place).
+    #[error("{0}")]
+    Args(String),
+    /// The params file or a `--set` (the message names the parameter).
+    #[error(transparent)]
+    Params(#[from] crate::params::ParamError),
+    /// The geometry could not be built (the cause is part of the message, not a source, so
+    /// that `{:#}` prints it once).
+    #[error("building the model: {0}")]
+    Build(crate::model::GeometryError),
+    /// The input path could not be made absolute.
+    #[error("{}: cannot resolve: {err}", path.display())]
+    Resolve { path: PathBuf, err: std::io::Error },
 }
 
 impl ReplayError {

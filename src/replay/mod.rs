@@ -27,7 +27,6 @@ pub use error::ReplayError;
 use crate::cycle::{CycleConfig, Input};
 use crate::model::Model;
 use crate::msgs::{type_names, Float64, LiftPrediction};
-use anyhow::Context;
 use bag_read::BagReader;
 use bag_write::{BagWriter, ChunkCompression, OutputTopic};
 use std::path::{Path, PathBuf};
@@ -113,7 +112,7 @@ fn test_stop_after() -> Option<u64> {
 }
 
 /// Runs `flipper_lift replay`.
-pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
+pub fn run(args: ReplayArgs) -> Result<(), ReplayError> {
     install_interrupt_handler();
     let s = replay(&args)?;
     if !args.quiet {
@@ -123,18 +122,19 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
 }
 
 /// The default output of `input`: `<input stem>_lift` next to it.
-pub fn default_output(input: &Path) -> anyhow::Result<PathBuf> {
+pub fn default_output(input: &Path) -> Result<PathBuf, ReplayError> {
     let abs;
     let p = if input.file_name().is_some() {
         input
     } else {
-        abs = input
-            .canonicalize()
-            .with_context(|| format!("{}: cannot resolve", input.display()))?;
+        abs = input.canonicalize().map_err(|err| ReplayError::Resolve {
+            path: input.to_path_buf(),
+            err,
+        })?;
         &abs
     };
     let stem = if p.is_dir() { p.file_name() } else { p.file_stem() }
-        .ok_or_else(|| anyhow::anyhow!("{}: cannot derive an output name; give -o", p.display()))?;
+        .ok_or_else(|| ReplayError::input(p, "cannot derive an output name; give -o"))?;
     Ok(p.with_file_name(format!("{}_lift", stem.to_string_lossy())))
 }
 
@@ -183,28 +183,34 @@ fn check_input_topic(bag: &BagReader, topic: &str) -> Result<usize, ReplayError>
 
 /// Performs a replay; returns its summary. Writes nothing that looks finished unless the
 /// whole replay succeeded.
-pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
+pub fn replay(args: &ReplayArgs) -> Result<summary::Summary, ReplayError> {
     let wall = std::time::Instant::now();
     let output = match &args.output {
         Some(o) => o.clone(),
         None => default_output(&args.input)?,
     };
     if args.speed_topic == args.aoa_topic {
-        anyhow::bail!("--speed-topic and --aoa-topic are both '{}'", args.speed_topic);
+        return Err(ReplayError::Args(format!(
+            "--speed-topic and --aoa-topic are both '{}'",
+            args.speed_topic
+        )));
     }
     if args.output_topic == args.speed_topic || args.output_topic == args.aoa_topic {
-        anyhow::bail!("--output-topic '{}' is one of the input topics", args.output_topic);
+        return Err(ReplayError::Args(format!(
+            "--output-topic '{}' is one of the input topics",
+            args.output_topic
+        )));
     }
     if !args.force {
         for p in std::iter::once(&output).chain(args.csv.iter()) {
             if p.exists() {
-                anyhow::bail!("{}: already exists (use --force to replace it)", p.display());
+                return Err(ReplayError::input(p, "already exists (use --force to replace it)"));
             }
         }
     }
     if let (Ok(a), Ok(b)) = (args.input.canonicalize(), output.canonicalize()) {
         if a == b || a.starts_with(&b) {
-            anyhow::bail!("{}: the output would replace the input", output.display());
+            return Err(ReplayError::input(&output, "the output would replace the input"));
         }
     }
     let loaded = if args.quiet {
@@ -220,14 +226,11 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
     let mut sort_in_memory = Vec::new();
     loop {
         match replay_pass(args, &output, (&mp, &mut model), &cycle_config, &sort_in_memory) {
-            Err(e) if matches!(e.downcast_ref(), Some(ReplayError::Unordered { .. })) => {
-                let Some(ReplayError::Unordered { path }) = e.downcast_ref() else {
-                    return Err(e);
-                };
+            Err(ReplayError::Unordered { path }) => {
                 let bag_files = BagReader::open(&args.input, &[], &[])?.files;
-                match bag_files.iter().position(|f| f == path) {
+                match bag_files.iter().position(|f| *f == path) {
                     Some(i) if !sort_in_memory.contains(&i) => sort_in_memory.push(i),
-                    _ => return Err(e),
+                    _ => return Err(ReplayError::Unordered { path }),
                 }
             }
             Err(e) => return Err(e),
@@ -250,7 +253,7 @@ fn replay_pass(
     (params, model): (&crate::model::ModelParams, &mut Option<Model>),
     cycle_config: &CycleConfig,
     sort_in_memory: &[usize],
-) -> anyhow::Result<(summary::Summary, BagWriter, Option<summary::CsvWriter>)> {
+) -> Result<(summary::Summary, BagWriter, Option<summary::CsvWriter>), ReplayError> {
     let t_open = std::time::Instant::now();
     let mut bag = BagReader::open(&args.input, &[&args.speed_topic, &args.aoa_topic], sort_in_memory)?;
     let speed = check_input_topic(&bag, &args.speed_topic)?;
@@ -259,7 +262,7 @@ fn replay_pass(
     let t_model = std::time::Instant::now();
     let model: &Model = match model {
         Some(m) => m,
-        None => model.insert(Model::new(params).context("building the model")?),
+        None => model.insert(Model::new(params).map_err(ReplayError::Build)?),
     };
     let model_s = t_model.elapsed();
 
@@ -319,7 +322,7 @@ fn replay_pass(
         if INTERRUPTED.load(Ordering::Relaxed) {
             let partial = sink.out.partial_dir().to_path_buf();
             drop(sink); // removes the partial output
-            return Err(ReplayError::Interrupted { path: partial }.into());
+            return Err(ReplayError::Interrupted { path: partial });
         }
         if n.is_multiple_of(8192) {
             progress.set_position(n);
@@ -360,7 +363,7 @@ fn replay_pass(
     if INTERRUPTED.load(Ordering::SeqCst) {
         let partial = sink.out.partial_dir().to_path_buf();
         drop(sink);
-        return Err(ReplayError::Interrupted { path: partial }.into());
+        return Err(ReplayError::Interrupted { path: partial });
     }
     let Sink {
         out, csv, mut stats, ..
