@@ -15,6 +15,12 @@
 //! 9.5e-5 in stall fraction (both below 0.4 m/s), 1.7e-3°; fixed_speed 1.5e-6, 7.5e-3°;
 //! eta = 0.1 9e-7, 2.9e-6, 2.3e-4°.
 //!
+//! Since 2026-12-15 each branch next to a break is interpolated in ln of the distance to it
+//! and sampled geometrically towards it (breaks.rs): small chords at low speed (chord Re
+//! below 2e4) leave α_st = 0 with a jump and a steep τ^{1/4}-like rise that a cubic in ln U
+//! missed by up to 6e-2 rad at a station. Measured worst then: humpback 2.1e-5 / 9.5e-5 /
+//! 1.0e-3°; fixed_speed 2.3e-6 / 4.8e-6 / 7.5e-3°; eta = 0.1 1.2e-5 / 4.9e-5 / 7.6e-4°.
+//!
 //! Not covered by these speeds: within 6e-5 of a table interval of a located break (the
 //! bisection's resolution) the station concerned can still be on the wrong side.
 
@@ -161,13 +167,16 @@ fn check_split(m: &Model, label: &str, split: f64, low: (f64, f64, f64), high_de
 
 #[test]
 fn fast_path_matches_direct_rectangular_span_bumps() {
-    // issue 8: the tubercled rectangular hydrofoil (λ_b = 0.5 c0, η = 0.06). NOT meeting the
-    // issue below 0.25 m/s (Re = U c0/ν below 1.3e4 on this 70 mm chord): measured there
-    // 5.6e-4 in C_L, 1.9e-3 in stall fraction, 0.026°, 1.7e-5 in C_D; from 0.25 m/s C_L,
-    // stall fraction and C_D meet it (2.0e-5, 4.7e-5, 3.6e-7) but the derived angles are off
-    // by up to 0.0117° (issue: 0.01°). Bounded here so a regression shows; reported as open.
+    // issue 8: the tubercled rectangular hydrofoil (λ_b = 0.5 c0, η = 0.06). C_L, stall
+    // fraction and C_D meet the issue over the whole range since the branches next to a
+    // break are interpolated in ln of the distance to it (breaks.rs; before: 5.6e-4, 1.9e-3,
+    // 1.7e-5 below 0.25 m/s). Measured (2026-12-15): below 0.25 m/s 1.8e-5, 8.9e-5, 8.4e-7;
+    // from 0.25 m/s 5.8e-6, 2.8e-5, 1.3e-7. The derived angles do NOT yet meet 0.01°: α_onset
+    // 0.030° at 0.061 m/s (the onset level is interpolated across a kink in speed) and
+    // α_CLmax 0.0117° at 2.6 m/s (a near-tie of C_L maxima within 2e-6 over 12.1–12.7°).
+    // Bounded here so a regression shows; reported as open.
     let m = Model::new(&planforms::hydrofoil()).unwrap();
-    check_split(&m, "rectangular, span bumps", 0.25, (3e-3, 0.04, 3e-5), 0.015);
+    check_split(&m, "rectangular, span bumps", 0.25, (1e-4, 0.04, 1e-5), 0.015);
 }
 
 #[test]
@@ -179,9 +188,9 @@ fn fast_path_matches_direct_tapered_span_bumps() {
 
 #[test]
 fn fast_path_matches_direct_table_theta_bumps() {
-    // issue 8: a tabulated planform with the paper's theta bumps (k = 16). NOT meeting the
-    // issue below 0.25 m/s: measured there 8.3e-4 in C_L, 2.1e-3 in stall fraction, 0.015°,
-    // 2.0e-5 in C_D; bounded so a regression shows, reported as open.
+    // issue 8: a tabulated planform with the paper's theta bumps (k = 16). Measured
+    // (2026-12-15): 1.6e-5 in C_L, 5.7e-5 in stall fraction, 1.0e-3°, 4.6e-7 in C_D (before
+    // the branches in ln distance: 8.3e-4, 2.1e-3, 0.015°, 2.0e-5 below 0.25 m/s).
     let m = Model::new(&planforms::table_wing()).unwrap();
-    check_split(&m, "table, theta bumps", 0.25, (3e-3, 0.03, 3e-5), 0.01);
+    check(&m, "table, theta bumps", 1e-4, 0.01);
 }

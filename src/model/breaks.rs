@@ -9,65 +9,188 @@
 //!
 //! At build time every (station, table interval) whose node values show a break is located
 //! by bisection in ln U with fresh separation searches, and the station is then interpolated
-//! on each side from the nodes and the bisection samples of that side only ([`Override`]).
+//! on each side from the nodes and the samples of that side only ([`Override`]).
+//!
+//! A branch can start steeply: on small chords at low speed (chord Re below about 2e4) a
+//! station leaving α_st = 0 jumps to a few degrees and then rises like a small power of the
+//! distance τ to the break (measured: α_st⁴ nearly linear in τ, so α_st ~ τ^{1/4} on top of
+//! the jump). A polynomial in t through a few points misses that by up to 6e-2 rad. Each
+//! branch is therefore interpolated in z = ln τ (4-point Lagrange over its points sorted in
+//! z), where a jump followed by any power law a + b τ^p is smooth, and sampled at distances
+//! graded geometrically towards the break ([`FILL_FLOOR`], [`FILL_TOP`]); the
+//! bisection's own samples of each branch are kept as points too.
 
-/// A polynomial through up to four points (t, v), t in table-interval units from the left
-/// node of the interval it serves; evaluated in Lagrange form.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// The grading of a regular branch's samples in the distance τ to the break (τ in table
+/// intervals): every factor √2 in τ from [`FILL_TOP`] down to 1/16, every factor 2 from there
+/// down to [`FILL_FLOOR`] (a target counts as covered by a sample or node within a factor
+/// 2^{1/4} of it; the bisection's samples cover some). On points h = ln √2 apart in z the
+/// 4-point interpolation of a + bτ^p (= a + b e^{pz}, fourth derivative p⁴ b e^{pz}, largest
+/// at the stencil's top, at most 2τ) errs inside the stencil by at most
+/// p⁴ b (2τ)^p · (9/16) h⁴/24 ≤ 6.8e-4 p⁴ bτ^p; h = ln 2 apart (below 1/16) by
+/// 2.2e-2 p⁴ bτ^p, there a small part of the rise.
+pub const FILL_FLOOR: f64 = 1e-3;
+
+/// The largest distance to the break that gets fill samples: from there on the nodes are
+/// within a factor 1.4 of each other in τ (nodes at τ ≥ 2.4 one interval apart).
+pub const FILL_TOP: f64 = 2.5;
+
+/// The graded fill targets of a branch reaching `reach` intervals from its break, largest
+/// first.
+fn fill_targets(reach: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut tau = reach.min(FILL_TOP);
+    while tau >= FILL_FLOOR {
+        out.push(tau);
+        tau /= if tau > 1.0 / 16.0 {
+            std::f64::consts::SQRT_2
+        } else {
+            2.0
+        };
+    }
+    out
+}
+
+/// Samples of another break farther than this from it (intervals) are used as points of a
+/// branch that ends at it; closer in, that branch may already turn steeply.
+const FAR: f64 = 0.25;
+
+/// Distance to the break (intervals) where the interpolation variable turns from ln τ to τ
+/// ([`z_of_distance`]).
+pub const LOG_SCALE: f64 = 0.1;
+
+/// The interpolation variable of a branch: z = τ/τ_s + ln(τ/(τ + τ_s)), τ_s = [`LOG_SCALE`].
+/// Near the break (τ ≪ τ_s) it is ln τ − ln τ_s, in which a jump followed by a power law
+/// a + bτ^p is smooth; far from it it is τ/τ_s − τ_s/τ + …, nearly τ itself (the map's
+/// curvature relative to its slope 2τ_s²/τ³, 2e-3 one interval out), in which the smooth
+/// part of α_st(U) is. Pure ln τ spreads the far nodes unevenly and bends a smooth α_st(U):
+/// it biased every fixed_speed station by 1e-3 of α_st (1.9e-4 in stall fraction); ln τ + τ/τ_s
+/// still bent it by 1.2e-5 rad one interval out. Analytic and increasing for τ > 0.
+#[inline]
+pub fn z_of_distance(tau: f64) -> f64 {
+    tau / LOG_SCALE + (tau / (tau + LOG_SCALE)).ln()
+}
+
+/// One branch of a station's α_st near a break, as a function of the distance τ to the
+/// break: τ = dir · (t − t_ref), t in table-interval units from the left node of the
+/// interval it serves. Points (z, v) with z = [`z_of_distance`] of τ ascending; evaluated by 4-point Lagrange
+/// interpolation in z over the four consecutive points around the query (clamped to the
+/// points' range; a single point is a constant).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Part {
-    n: usize,
-    t: [f64; 4],
-    v: [f64; 4],
+    t_ref: f64,
+    dir: f64,
+    z: Vec<f64>,
+    v: Vec<f64>,
 }
 
 impl Part {
-    fn new(points: &[(f64, f64)]) -> Self {
-        let mut p = Part::default();
-        for &(t, v) in points.iter().take(4) {
-            p.t[p.n] = t;
-            p.v[p.n] = v;
-            p.n += 1;
+    /// The branch through `points` (t, v) (absolute t in the caller's frame) at distance
+    /// `dir · (t − t_ref)` from the break; points at τ ≤ 0 or repeated z are dropped.
+    fn new(t_ref: f64, dir: f64, points: &[(f64, f64)]) -> Self {
+        let mut zv: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| dir * (p.0 - t_ref) > 0.0)
+            .map(|&(t, v)| (z_of_distance(dir * (t - t_ref)), v))
+            .collect();
+        zv.sort_by(|a, b| a.0.total_cmp(&b.0));
+        zv.dedup_by(|a, b| (a.0 - b.0).abs() <= 1e-9);
+        Part {
+            t_ref,
+            dir,
+            z: zv.iter().map(|p| p.0).collect(),
+            v: zv.iter().map(|p| p.1).collect(),
         }
-        p
     }
 
-    /// The polynomial at `t`.
+    /// The start of the four points used around `z` (0 with fewer than four points).
     #[inline]
-    pub fn eval(&self, t: f64) -> f64 {
+    fn stencil(&self, z: f64) -> usize {
+        let n = self.z.len();
+        if n <= 4 {
+            return 0;
+        }
+        let k = self.z.partition_point(|&x| x <= z);
+        k.saturating_sub(2).min(n - 4)
+    }
+
+    /// The interpolating polynomial of the stencil starting at `base`, at `z`.
+    #[inline]
+    fn lagrange(&self, base: usize, z: f64) -> f64 {
+        let m = (self.z.len() - base).min(4);
+        let (zs, vs) = (&self.z[base..base + m], &self.v[base..base + m]);
         let mut s = 0.0;
-        for i in 0..self.n {
+        for i in 0..m {
             let mut l = 1.0;
-            for k in 0..self.n {
+            for k in 0..m {
                 if k != i {
-                    l *= (t - self.t[k]) / (self.t[i] - self.t[k]);
+                    l *= (z - zs[k]) / (zs[i] - zs[k]);
                 }
             }
-            s += l * self.v[i];
+            s += l * vs[i];
         }
         s
     }
 
-    /// Bounds of the polynomial over [a, b]: 257 samples, widened by 1e-3 of their range.
-    /// The margin covers what lies between samples: the polynomial has degree n ≤ 3, so by
-    /// Markov's inequality |p''| ≤ n²(n² − 1)/3 · (2/w)² · R/2 = 48 R/w² over a width w
-    /// where its range is R, and between samples h = w/256 apart it exceeds them by at most
-    /// h²/8 · |p''| = 6R/65536 < 1e-4 R. (Build time only: not on the per-cycle path.)
-    fn range(&self, a: f64, b: f64) -> (f64, f64) {
-        let (mut lo, mut hi) = (f64::MAX, f64::MIN);
-        let n = 256;
-        for i in 0..=n {
-            let v = self.eval(a + (b - a) * i as f64 / n as f64);
-            lo = lo.min(v);
-            hi = hi.max(v);
+    /// z of `t`, clamped to the points' range.
+    #[inline]
+    fn z_of(&self, t: f64) -> f64 {
+        let tau = self.dir * (t - self.t_ref);
+        let (z0, z1) = (self.z[0], self.z[self.z.len() - 1]);
+        if tau <= 0.0 {
+            z0
+        } else {
+            z_of_distance(tau).clamp(z0, z1)
         }
-        let m = 1e-3 * (hi - lo) + 1e-10;
+    }
+
+    /// The branch at `t`.
+    #[inline]
+    pub fn eval(&self, t: f64) -> f64 {
+        match self.z.len() {
+            0 => 0.0,
+            1 => self.v[0],
+            _ => {
+                let z = self.z_of(t);
+                self.lagrange(self.stencil(z), z)
+            }
+        }
+    }
+
+    /// Bounds of the branch over t ∈ [a, b]. On each piece between consecutive points the
+    /// branch is one cubic in z: 65 samples per piece, widened by 2e-3 of the whole range.
+    /// By Markov's inequality a cubic of range R over a width w has |p''| ≤ 48 R/w², so
+    /// between samples h = w/64 apart it exceeds them by at most h²/8 · |p''| = 1.5e-3 R.
+    /// (Build time only: not on the per-cycle path.)
+    fn range(&self, a: f64, b: f64) -> (f64, f64) {
+        if self.z.len() <= 1 {
+            let v = self.eval(a);
+            return (v, v);
+        }
+        let (za, zb) = {
+            let (x, y) = (self.z_of(a), self.z_of(b));
+            (x.min(y), x.max(y))
+        };
+        let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+        for k in 0..self.z.len() - 1 {
+            let (p0, p1) = (self.z[k].max(za), self.z[k + 1].min(zb));
+            if p0 > p1 {
+                continue;
+            }
+            let base = self.stencil(0.5 * (self.z[k] + self.z[k + 1]));
+            for i in 0..=64 {
+                let v = self.lagrange(base, p0 + (p1 - p0) * i as f64 / 64.0);
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        let m = 2e-3 * (hi - lo) + 1e-10;
         (lo - m, hi + m)
     }
 }
 
 /// The interpolation of one station's α_st over one table interval: `left` below `split`,
 /// `right` from it on (no split: `split` = +∞ and only `left` is used).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Override {
     pub split: f64,
     pub left: Part,
@@ -102,8 +225,9 @@ impl Override {
 }
 
 /// A located break of one station in table interval `interval`: the last sample on the
-/// left branch (t_left, v_left) and the first on the right branch, t in interval units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// left branch (t_left, v_left) and the first on the right branch, t in interval units,
+/// and every sample of each branch inside the interval (bisection and fill samples).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Break {
     pub station: usize,
     pub interval: usize,
@@ -111,10 +235,10 @@ pub struct Break {
     pub v_left: f64,
     pub t_right: f64,
     pub v_right: f64,
-    /// One more sample of each branch inside the interval, halfway between the break and
-    /// the node (a branch can start steeply, like the square root of the distance).
-    pub mid_left: (f64, f64),
-    pub mid_right: (f64, f64),
+    /// Samples (t, v) of the left branch, t ≤ t_left.
+    pub left: Vec<(f64, f64)>,
+    /// Samples of the right branch, t ≥ t_right.
+    pub right: Vec<(f64, f64)>,
 }
 
 /// Whether the node values `a[m]`, `a[m + 1]` of one station enclose a break: a change
@@ -145,12 +269,16 @@ pub fn suspect(a: &[f64], m: usize, never: f64) -> bool {
 }
 
 /// Locates the break of a station in interval `m` of its node values `a` by bisection
-/// (`at(t)` = α_st at t ∈ [0, 1] of the interval, a fresh separation search): a sample is
-/// on the left branch if it is closer to the continuation of the left nodes than to that of
-/// the right ones (for a change from or to 0 or `never`: if it is in the same state as the
-/// left node). 14 halvings: the break is known to 6e-5 of an interval. Then one more
-/// sample on each side, halfway to the node.
-pub fn locate(station: usize, a: &[f64], m: usize, never: f64, at: impl Fn(f64) -> f64) -> Break {
+/// (`at(t)` = α_st at t of the interval, a fresh separation search): a sample is on the
+/// left branch if it is closer to the continuation of the left nodes than to that of the
+/// right ones (for a change from or to 0 or `never`: if it is in the same state as the
+/// left node). 14 halvings: the break is known to 6e-5 of an interval. Every sample is kept
+/// as a point of its branch; a regular branch (not 0 or `never`) is then filled with fresh
+/// samples graded in the distance to the break ([`FILL_FLOOR`]), also beyond the interval:
+/// `reach` = (left, right) is how far (intervals) each branch extends beyond
+/// the interval's ends without another suspect interval (and inside the table). A fill
+/// sample that falls on the other branch (a second break) is dropped.
+pub fn locate(station: usize, a: &[f64], m: usize, never: f64, reach: (f64, f64), at: impl Fn(f64) -> f64) -> Break {
     let special = |v: f64| v <= 0.0 || v >= never;
     let (x, y) = (a[m], a[m + 1]);
     let slope_l = if m > 0 && !special(a[m - 1]) && !special(x) {
@@ -177,16 +305,50 @@ pub fn locate(station: usize, a: &[f64], m: usize, never: f64, at: impl Fn(f64) 
         }
     };
     let (mut tl, mut vl, mut tr, mut vr) = (0.0, x, 1.0, y);
+    let (mut left, mut right) = (Vec::new(), Vec::new());
     for _ in 0..14 {
         let t = 0.5 * (tl + tr);
         let v = at(t);
         if on_left(t, v) {
             (tl, vl) = (t, v);
+            left.push((t, v));
         } else {
             (tr, vr) = (t, v);
+            right.push((t, v));
         }
     }
-    let (ml, mr) = (0.5 * tl, 0.5 * (tr + 1.0));
+    // fill each regular branch: (reference, direction, distance to the node next to the
+    // break, how far beyond it the branch goes, whether it is 0 or never, its samples,
+    // whether a sample belongs to it)
+    let sides: [(f64, f64, f64, f64, bool, &mut Vec<(f64, f64)>, bool); 2] = [
+        (tr, -1.0, tr, reach.0, special(x), &mut left, true),
+        (tl, 1.0, 1.0 - tl, reach.1, special(y), &mut right, false),
+    ];
+    for (t_ref, dir, node, beyond, constant, samples, is_left) in sides {
+        if constant {
+            continue;
+        }
+        let q = 2f64.powf(0.25);
+        for tau in fill_targets(node + beyond.clamp(0.0, FILL_TOP)) {
+            // nodes of the branch at node, node + 1, ... count as samples
+            let near_node = (0..=beyond.floor() as usize).any(|n| {
+                let d = node + n as f64;
+                d > tau / q && d < tau * q
+            });
+            let covered = near_node
+                || samples.iter().any(|p| {
+                    let d = dir * (p.0 - t_ref);
+                    d > tau / q && d < tau * q
+                });
+            if !covered {
+                let t = t_ref + dir * tau;
+                let v = at(t);
+                if !special(v) && on_left(t, v) == is_left {
+                    samples.push((t, v));
+                }
+            }
+        }
+    }
     Break {
         station,
         interval: m,
@@ -194,97 +356,98 @@ pub fn locate(station: usize, a: &[f64], m: usize, never: f64, at: impl Fn(f64) 
         v_left: vl,
         t_right: tr,
         v_right: vr,
-        mid_left: (ml, if tl > 0.0 { at(ml) } else { x }),
-        mid_right: (mr, if tr < 1.0 { at(mr) } else { y }),
+        left,
+        right,
     }
 }
 
 /// The override of a station on interval `i`, given its node values `a` and its breaks
 /// `brk` (sorted by interval, at most one per interval), if any break lies within the
-/// cubic's stencil (intervals `base..base + 3`). Each side uses the nearest points of its
-/// own branch: nodes not separated from it by a break and the bisection samples, at most
-/// four, nearest first.
+/// cubic's stencil or next to it (intervals `base − 1 ..= base + 3`: the first interval of a
+/// branch can be steep enough to spoil a cubic through its far node). Each part is a branch of the break it
+/// borders ([`Part`], in z = ln of the distance to that break): in the break's own interval
+/// one part on each side, elsewhere the branch of the nearest break in the stencil. Its
+/// points: that break's samples of the branch, the nodes of the branch up to two beyond
+/// the interval served (not across another break), and another break's samples of the
+/// branch that lie farther than [`FAR`] from it.
 pub fn override_for(a: &[f64], brk: &[Break], i: usize, base: usize) -> Option<Override> {
     let in_interval = |m: usize| brk.iter().find(|b| b.interval == m);
-    if !(base..base + 3).any(|m| in_interval(m).is_some()) {
+    let near = base.saturating_sub(1)..base + 4;
+    if !near.clone().any(|m| in_interval(m).is_some()) {
         return None;
     }
-    let nodes = a.len();
-    // points of the branch reaching node `from` going left (dir < 0) or right (dir > 0)
-    let branch = |from: usize, dir: isize, out: &mut Vec<(f64, f64)>| {
-        let mut k = from as isize;
+    let nodes = a.len() as isize;
+    let rel = |t: f64| t - i as f64;
+    // the branch of break `b` on side `dir` (+1: right of it), as a part in interval i's
+    // units; `until` is the last node it needs (one side of the interval served, plus two)
+    let part_of = |b: &Break, dir: isize, until: isize| -> Part {
+        let m = b.interval as f64;
+        let (t_ref, samples) = if dir > 0 {
+            (m + b.t_left, &b.right)
+        } else {
+            (m + b.t_right, &b.left)
+        };
+        let mut pts: Vec<(f64, f64)> = samples.iter().map(|&(t, v)| (rel(m + t), v)).collect();
+        // the nodes of the branch, starting next to the break
+        let mut k = if dir > 0 {
+            b.interval as isize + 1
+        } else {
+            b.interval as isize
+        };
         loop {
-            out.push((k as f64 - i as f64, a[k as usize]));
+            pts.push((rel(k as f64), a[k as usize]));
             let next = k + dir;
-            if next < 0 || next as usize >= nodes || out.len() >= 4 {
-                return;
+            if next < 0 || next >= nodes || (dir > 0 && k >= until) || (dir < 0 && k <= until) {
+                break;
             }
             let gap = if dir < 0 { next as usize } else { k as usize };
-            if let Some(b) = in_interval(gap) {
-                // the samples of the break on this side, then stop
-                let (t, v, (tm, vm)) = if dir < 0 {
-                    (b.t_right, b.v_right, b.mid_right)
+            if let Some(o) = in_interval(gap) {
+                // another break ends the branch: its samples of this side far from it
+                let (t_far, far) = if dir > 0 {
+                    (o.t_left, &o.left)
                 } else {
-                    (b.t_left, b.v_left, b.mid_left)
+                    (o.t_right, &o.right)
                 };
-                out.push((gap as f64 + tm - i as f64, vm));
-                out.push((gap as f64 + t - i as f64, v));
-                return;
+                pts.extend(
+                    far.iter()
+                        .filter(|p| (p.0 - t_far).abs() > FAR)
+                        .map(|&(t, v)| (rel(gap as f64 + t), v)),
+                );
+                break;
             }
             k = next;
         }
+        Part::new(rel(t_ref), dir as f64, &pts)
     };
-    // the points for a part serving [lo, hi]: those inside, and the nearest one beyond each
-    // end (a cubic stencil around the part), without repeats, at most four
-    let pick = |pts: Vec<(f64, f64)>, lo: f64, hi: f64| -> Part {
-        let mut inside: Vec<(f64, f64)> = Vec::new();
-        let mut below: Option<(f64, f64)> = None;
-        let mut above: Option<(f64, f64)> = None;
-        for p in pts {
-            if inside.iter().any(|k| (k.0 - p.0).abs() <= 1e-9) {
-                continue;
-            }
-            if p.0 < lo - 1e-9 {
-                if below.is_none_or(|b| p.0 > b.0) {
-                    below = Some(p);
-                }
-            } else if p.0 > hi + 1e-9 {
-                if above.is_none_or(|a| p.0 < a.0) {
-                    above = Some(p);
-                }
-            } else {
-                inside.push(p);
-            }
-        }
-        inside.extend(below);
-        inside.extend(above);
-        let centre = 0.5 * (lo + hi);
-        inside.sort_by(|p, q| (p.0 - centre).abs().total_cmp(&(q.0 - centre).abs()));
-        inside.truncate(4);
-        Part::new(&inside)
-    };
+    // the last nodes a part needs: two beyond the interval's ends
+    let (il, ir) = ((i as isize - 2).max(0), (i as isize + 3).min(nodes - 1));
     if let Some(b) = in_interval(i) {
-        let mut l = vec![(b.t_left, b.v_left), b.mid_left];
-        branch(i, -1, &mut l);
-        let mut r = vec![(b.t_right, b.v_right), b.mid_right];
-        branch(i + 1, 1, &mut r);
-        Some(Override {
+        return Some(Override {
             split: 0.5 * (b.t_left + b.t_right),
-            left: pick(l, 0.0, b.t_left),
-            right: pick(r, b.t_right, 1.0),
-        })
-    } else {
-        let mut pts = Vec::new();
-        branch(i, -1, &mut pts);
-        let mut r = Vec::new();
-        branch(i + 1, 1, &mut r);
-        pts.extend(r);
-        Some(Override {
-            split: f64::INFINITY,
-            left: pick(pts, 0.0, 1.0),
-            right: Part::default(),
-        })
+            left: part_of(b, -1, il),
+            right: part_of(b, 1, ir),
+        });
     }
+    // the nearest break of the stencil, and on which side of it interval i lies
+    let (b, dir) = near
+        .filter(|&m| m != i)
+        .filter_map(|m| in_interval(m))
+        .map(|b| {
+            let at = b.interval as f64 + 0.5 * (b.t_left + b.t_right);
+            let (d, dir) = if b.interval < i {
+                (i as f64 - at, 1)
+            } else {
+                (at - (i + 1) as f64, -1)
+            };
+            (d, b, dir)
+        })
+        .min_by(|p, q| p.0.total_cmp(&q.0))
+        .map(|(_, b, dir)| (b, dir))?;
+    Some(Override {
+        split: f64::INFINITY,
+        left: part_of(b, dir, if dir > 0 { ir } else { il }),
+        right: Part::default(),
+    })
 }
 
 #[cfg(test)]
@@ -292,83 +455,105 @@ mod tests {
     use super::*;
 
     #[test]
-    fn part_interpolates_its_points() {
-        let p = Part::new(&[(0.0, 1.0), (1.0, 3.0), (2.0, 7.0)]);
-        // v = t² + t + 1
-        for t in [-0.5, 0.3, 1.7] {
-            assert!((p.eval(t) - (t * t + t + 1.0)).abs() < 1e-12);
+    fn part_interpolates_a_power_of_the_distance_and_bounds_it() {
+        // v = 1 + τ^p on points graded by √2 in τ: where z ≈ ln τ (τ ≪ LOG_SCALE) the error
+        // is at most 6.8e-4 p⁴ τ^p (FILL_FLOOR's bound), farther out z ≈ τ/LOG_SCALE and the
+        // points are h ≈ 0.41 τ apart in τ, a cubic's error for τ^p about 0.024 h⁴ |f⁗| ≤
+        // 6.6e-4 τ^p. Measured worst (2026-12-15): 1.9e-4 τ (p = 1, τ = 0.006), 8e-5 τ^{1/2},
+        // 3.5e-5 τ^{1/4}. A cubic in t through four of the points errs by percents of τ^p.
+        for p in [0.25, 0.5, 1.0] {
+            // points from τ = 2 down (the checked τ ≤ 0.8 away from the end stencils)
+            let pts: Vec<(f64, f64)> = (-2..24)
+                .map(|k| {
+                    let tau = 2f64.powf(-0.5 * k as f64);
+                    (0.2 + tau, 1.0 + tau.powf(p))
+                })
+                .collect();
+            let part = Part::new(0.2, 1.0, &pts);
+            for k in 1..400 {
+                let t = 0.2 + k as f64 / 400.0 * 0.8;
+                let exact = 1.0 + (t - 0.2).powf(p);
+                let tol = 6.8e-4 * (t - 0.2).powf(p) + 1e-12;
+                assert!(
+                    (part.eval(t) - exact).abs() <= tol,
+                    "p {p} t {t}: {} vs {exact}",
+                    part.eval(t)
+                );
+            }
+            // the bounds over a range hold the exact values and are tight to 1 %
+            let (lo, hi) = part.range(0.3, 0.9);
+            let (elo, ehi) = (1.0 + 0.1f64.powf(p), 1.0 + 0.7f64.powf(p));
+            assert!(lo <= elo && hi >= ehi, "p {p}: [{lo}, {hi}] vs [{elo}, {ehi}]");
+            assert!(elo - lo <= 1e-2 * (ehi - elo) && hi - ehi <= 1e-2 * (ehi - elo));
+            // a left branch: τ = t_ref − t
+            let mirrored: Vec<(f64, f64)> = pts.iter().map(|&(t, v)| (0.4 - t, v)).collect();
+            let left = Part::new(0.2, -1.0, &mirrored);
+            assert!((left.eval(0.2 - 0.3) - (1.0 + 0.3f64.powf(p))).abs() <= 6.8e-4 * 0.3f64.powf(p));
         }
-        let (lo, hi) = p.range(0.0, 1.0);
-        assert!(lo <= 1.0 && (3.0..3.01).contains(&hi));
+        // one point: a constant; outside the points' range: the nearest end's value
+        assert_eq!(Part::new(0.0, 1.0, &[(0.5, 0.0)]).eval(0.9), 0.0);
     }
 
     #[test]
-    fn range_contains_the_exact_extrema_of_wiggly_cubics() {
-        // Chebyshev-like cubics with their extrema between samples: the exact range, from the
-        // roots of p' and the ends, lies inside the sampled bounds for every shift
-        for k in 0..200 {
-            let c = 0.37 + 0.0013 * k as f64; // moves the extrema across the sample grid
-            let pts: Vec<(f64, f64)> = [0.0, 0.4, 0.8, 1.2]
-                .iter()
-                .map(|&t| {
-                    let x = 2.0 * (t - c * 0.5) - 0.2;
-                    (t, 4.0 * x * x * x - 3.0 * x)
-                })
-                .collect();
-            let p = Part::new(&pts);
-            let (lo, hi) = p.range(0.0, 1.0);
-            let mut exact = [p.eval(0.0), p.eval(1.0)].to_vec();
-            // p(t) = 4x³ − 3x with x = 2t − c − 0.2: p' = 0 at x = ±1/2
-            for x in [-0.5f64, 0.5] {
-                let t = (x + c + 0.2) / 2.0;
-                if (0.0..=1.0).contains(&t) {
-                    exact.push(p.eval(t));
-                }
-            }
-            let (elo, ehi) = exact
-                .iter()
-                .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-            assert!(
-                lo <= elo && hi >= ehi,
-                "c {c}: sampled [{lo}, {hi}] vs exact [{elo}, {ehi}]"
-            );
-            // and not absurdly wide: within 2e-3 of the range
-            assert!(
-                elo - lo <= 2e-3 * (ehi - elo) && hi - ehi <= 2e-3 * (ehi - elo),
-                "c {c}"
-            );
+    fn range_contains_the_extrema_of_wiggly_branches() {
+        // a branch with an interior extremum between points: the sampled bounds of the
+        // interpolant hold its maximum found on a fine grid
+        for k in 0..100 {
+            let c = 0.1 + 0.008 * k as f64; // moves the maximum across the points
+            let f = |t: f64| -((t - c) * (t - c)) + 0.3 * t;
+            let pts: Vec<(f64, f64)> = (0..12).map(|m| 1.0 - 0.9f64.powi(m)).map(|t| (t, f(t))).collect();
+            let part = Part::new(-0.05, 1.0, &pts);
+            let (lo, hi) = part.range(0.0, 1.0);
+            let fine = (0..=20000).map(|i| part.eval(i as f64 / 20000.0));
+            let (flo, fhi) = fine.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+            assert!(lo <= flo && hi >= fhi, "c {c}: [{lo}, {hi}] vs [{flo}, {fhi}]");
         }
     }
 
     #[test]
     fn a_break_is_located_and_each_side_keeps_its_branch() {
-        // α(x) = 0 below x = 5.3 and 0.1 + 0.01 (x − 5.3) above (x in node units)
-        let f = |x: f64| if x < 5.3 { 0.0 } else { 0.1 + 0.01 * (x - 5.3) };
+        // α(x) = 0 below x = 5.3, then a jump and a steep power-law rise, 0.07 + 0.05 (x −
+        // 5.3)^{1/4} (the shape measured on small chords at low speed), x in node units
+        let f = |x: f64| {
+            if x < 5.3 {
+                0.0
+            } else {
+                0.07 + 0.05 * (x - 5.3).powf(0.25)
+            }
+        };
         let a: Vec<f64> = (0..10).map(|m| f(m as f64)).collect();
         let never = std::f64::consts::FRAC_PI_2;
         let found: Vec<usize> = (0..9).filter(|&m| suspect(&a, m, never)).collect();
         assert_eq!(found, vec![5]);
-        let b = locate(0, &a, 5, never, |t| f(5.0 + t));
+        let calls = std::cell::Cell::new(0);
+        let b = locate(0, &a, 5, never, (2.0, 2.0), |t| {
+            calls.set(calls.get() + 1);
+            f(5.0 + t)
+        });
         assert!(b.t_left < 0.3 && b.t_right >= 0.3 && b.t_right - b.t_left < 1e-4);
+        // the bisection (14) and the fills of the one regular side (at most 17 targets)
+        assert!(calls.get() <= 14 + 17, "{} searches", calls.get());
         let brk = [b];
-        // the stencil of interval i is intervals i − 1 ..= i + 1
-        for i in 4..=6 {
+        // the stencil of interval i is intervals i − 1 ..= i + 1, an override covers one more
+        // on each side. Error: on the 0 side none;
+        // on the rising side the τ^{1/4} term is interpolated within 6.8e-4 of the rise (the
+        // bound above), but just right of the break the nearest sample is the
+        // bisection's, 6e-5 off: within 1e-3 of the break up to 0.05 · (1e-3)^{1/4} = 9e-3
+        for i in 3..=7 {
             let base = i - 1;
             let o = override_for(&a, &brk, i, base).expect("the break is in the stencil");
-            for k in 0..=20 {
-                let t = k as f64 / 20.0;
+            for k in 0..=200 {
+                let t = k as f64 / 200.0;
                 let x = i as f64 + t;
-                if (x - 5.3).abs() > 1e-4 {
-                    assert!(
-                        (o.eval(t) - f(x)).abs() < 1e-12,
-                        "i {i} t {t}: {} vs {}",
-                        o.eval(t),
-                        f(x)
-                    );
+                let d = (x - 5.3).abs();
+                // (outside 1e-3: Part's bound 6.8e-4 of the rise 0.05 d^{1/4})
+                let tol = if d < 1e-3 { 1e-2 } else { 6.8e-4 * 0.05 * d.powf(0.25) };
+                if d > 1e-4 {
+                    assert!((o.eval(t) - f(x)).abs() < tol, "i {i} t {t}: {} vs {}", o.eval(t), f(x));
                 }
             }
         }
-        assert!(override_for(&a, &brk, 3, 2).is_none());
-        assert!(override_for(&a, &brk, 7, 6).is_none());
+        assert!(override_for(&a, &brk, 2, 1).is_none());
+        assert!(override_for(&a, &brk, 8, 7).is_none());
     }
 }

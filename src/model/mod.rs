@@ -615,9 +615,20 @@ impl Model {
         let located = par_map(suspects.len(), |k| {
             let (j, m) = suspects[k];
             let st = &self.wing.stations[j];
+            // how far each branch reaches beyond the interval before the table's end or
+            // another suspect interval of the station (at most 3 intervals counted)
+            let free = |step: isize| -> f64 {
+                (1..=3)
+                    .take_while(|&n| {
+                        let q = m as isize + step * n;
+                        q >= 0 && q < nodes as isize - 1 && suspects.binary_search(&(j, q as usize)).is_err()
+                    })
+                    .count() as f64
+            };
             // the first failed search is the result (locate itself needs a number: NEVER)
             let failed = std::cell::Cell::new(None);
-            let b = breaks::locate(j, &alpha[j * nodes..(j + 1) * nodes], m, never, |t| {
+            let reach = (free(-1), free(1));
+            let b = breaks::locate(j, &alpha[j * nodes..(j + 1) * nodes], m, never, reach, |t| {
                 self.station_stall_angle(j, st, (lo + step * (m as f64 + t)).exp())
                     .unwrap_or_else(|e| {
                         failed.set(failed.get().or(Some(e)));
@@ -629,12 +640,13 @@ impl Model {
         .into_iter()
         .collect::<Result<Vec<_>, SolverFailure>>()?;
         let base_of = |i: usize| i.saturating_sub(1).min(nodes - 4);
+        let n_breaks = located.len();
         let mut over_index = vec![u32::MAX; (nodes - 1) * n_st];
         let mut overrides = Vec::new();
         {
             let mut by_station: Vec<Vec<breaks::Break>> = vec![Vec::new(); n_st];
-            for b in &located {
-                by_station[b.station].push(*b);
+            for b in located {
+                by_station[b.station].push(b);
             }
             for (j, brk) in by_station.iter().enumerate() {
                 if brk.is_empty() {
@@ -760,7 +772,7 @@ impl Model {
             n_st,
             over_index,
             overrides,
-            n_breaks: located.len(),
+            n_breaks,
         };
         self.build_sub_table(&mut table)?;
         Ok(table)
