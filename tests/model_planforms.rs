@@ -267,14 +267,51 @@ fn thin_rectangle(ar: f64) -> ModelParams {
     p
 }
 
+/// Glauert's method for a rectangular wing (Glauert 1926, "The Elements of Aerofoil and
+/// Airscrew Theory", ch. XI; the "many-point" form of his 4-point solution): the monoplane
+/// equation Σ A_n sin nθ (sin θ + n μ) = α μ sin θ with μ = a0 c/(8s), here c = 2s/AR and
+/// a0 = 2π (μ = π/(2 AR)), collocated at θ_j = jπ/(2K), j = 1..K, on the odd modes
+/// n = 1, 3, …, 2K − 1 (symmetric loading). Returns Glauert's τ from dC_L/dα = π AR A_1 (α = 1)
+/// through dC_L/dα = a0/(1 + a0(1 + τ)/(π AR)). A second method, independent of the
+/// model's Galerkin projection with Gauss–Legendre quadrature.
+fn glauert_tau_rectangular(ar: f64, k: usize) -> f64 {
+    let a0 = 2.0 * PI;
+    let mu = a0 * (2.0 / ar) / 8.0; // s = 1
+    let mut m = nalgebra::DMatrix::<f64>::zeros(k, k);
+    let mut rhs = nalgebra::DVector::<f64>::zeros(k);
+    for j in 0..k {
+        let th = (j + 1) as f64 * PI / (2 * k) as f64;
+        for i in 0..k {
+            let n = (2 * i + 1) as f64;
+            m[(j, i)] = (n * th).sin() * (th.sin() + n * mu);
+        }
+        rhs[j] = mu * th.sin();
+    }
+    let a = m.lu().solve(&rhs).expect("collocation system solves");
+    let slope = PI * ar * a[0];
+    (a0 / slope - 1.0) * PI * ar / a0 - 1.0
+}
+
 #[test]
 fn rectangular_lift_slope_and_span_efficiency_match_classical_lifting_line() {
-    // Glauert (1926), as charted in Anderson, Fundamentals of Aerodynamics, Fig. 5.18 and
-    // quoted widely: a rectangular wing has dC_L/dα = a0/(1 + a0(1+τ)/(π AR)), τ ≈ 0.17 at
-    // AR 6 (chart reading, ±0.02), and span efficiency e = C_L²/(π AR C_Di) ≈ 0.95–0.96 at
-    // AR 6 (δ ≈ 0.05). At AR 4 the same chart falls to τ ≈ 0.12–0.14 (read ±0.02).
+    // Reference: Glauert's τ of a rectangular wing computed here by his collocation method
+    // (second method, glauert_tau_rectangular), converged in the number of points: the
+    // model's Galerkin slope must give the same τ. Measured (2026-12-15): AR 6 τ = 0.1607,
+    // AR 4 τ = 0.1195 by both methods (4 digits). The former references (0.17 at AR 6 and
+    // "0.13 ± 0.02" at AR 4, read from the chart of Glauert's τ as reproduced in Anderson,
+    // Fundamentals of Aerodynamics) were written from memory; the published chart could not
+    // be found in the reference search (2026-12-15), so the number is pinned by computation.
+    // Tolerance 1e-4 in τ (measured 3e-6): the collocation's change from 64 to 256 points (asserted
+    // below 5e-4; measured below 1e-6) and the model's Galerkin convergence at the finite-chord tip.
+    // Span efficiency e = C_L²/(π AR C_Di) ≈ 0.95–0.96 at AR 6 (δ ≈ 0.05).
     // a0 = 2π (t/c → 0). The per-AR numbers of the model are printed.
-    for (ar, tau_ref) in [(6.0, 0.17), (4.0, 0.13)] {
+    for ar in [6.0, 4.0] {
+        let (t64, t256) = (glauert_tau_rectangular(ar, 64), glauert_tau_rectangular(ar, 256));
+        assert!(
+            (t64 - t256).abs() < 5e-4,
+            "AR {ar}: collocation {t64} (64) vs {t256} (256)"
+        );
+        let tau_ref = t256;
         let p = thin_rectangle(ar);
         let m = Model::new(&p).unwrap();
         assert!((m.aspect_ratio() - ar).abs() < 1e-12);
@@ -283,8 +320,8 @@ fn rectangular_lift_slope_and_span_efficiency_match_classical_lifting_line() {
         let tau = (a0 / slope - 1.0) * PI * ar / a0 - 1.0;
         let pr = m.evaluate_direct(2.0, 3f64.to_radians()).unwrap();
         let e = pr.lift_coefficient.powi(2) / (PI * ar * pr.drag_coefficient);
-        eprintln!("AR {ar}: slope {slope:.5}/rad, tau {tau:.4}, e {e:.4}");
-        assert!((tau - tau_ref).abs() < 0.02, "AR {ar}: tau {tau} vs {tau_ref}");
+        eprintln!("AR {ar}: slope {slope:.5}/rad, tau {tau:.6} (Glauert collocation {t64:.6} with 64 points, {t256:.6} with 256), e {e:.4}");
+        assert!((tau - tau_ref).abs() < 1e-4, "AR {ar}: tau {tau} vs {tau_ref}");
         if ar == 6.0 {
             assert!((0.94..=0.97).contains(&e), "AR 6: e = {e}");
         }
