@@ -1,0 +1,266 @@
+//! Start-up and geometry-change latency of the node as an rclpy (Fast DDS) controller sees
+//! it, against an rclpy echo node started the same way in the same run (issue 11, item 1).
+//!
+//! Each run: an rclpy controller (tests/peers/startup_peer.py) is started on a fresh domain
+//! and is already publishing flow_speed and angle_of_attack (every 2 ms, reliable) when the
+//! subject process is spawned; the bench times spawn → the subject's ready line and spawn →
+//! the first lift_prediction the controller receives (CLOCK_MONOTONIC on both sides). The
+//! subjects, interleaved run by run so that machine load hits them alike:
+//!   echo        an rclpy node republishing angle_of_attack as a LiftPrediction (baseline)
+//!   node-cold   flipper_lift with its model cache empty (the table is built)
+//!   node-warm   flipper_lift with the cache the cold run of the same run wrote
+//!   node-nocache  flipper_lift with model_cache.enabled false (today's start-up)
+//! and, once per run on the warm and the uncached node, a geometry change: `set_parameters
+//! wing.semi_span` from a second rclpy process, timed from the request going out to its
+//! answer and to the first prediction of the new model.
+//!
+//! DDS multicasts on every interface: runs only in a loopback-only network namespace.
+//!   cargo bench --no-run --offline --bench startup        (outside: build)
+//!   FLIPPER_LIFT_PEERS=/work/main/.peers ../shared/bin/isolated \
+//!     cargo bench --offline --bench startup -- --runs 9
+//! `--runs N` (default 9), `--only a,b` to run some subjects only.
+
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, ChildStdout, Command, Stdio};
+use std::sync::mpsc::{channel, Receiver};
+use std::time::Duration;
+
+#[path = "../tests/common/mod.rs"]
+#[allow(dead_code)]
+mod common;
+
+/// CLOCK_MONOTONIC in ns (Python's time.monotonic_ns reads the same clock).
+fn mono_ns() -> i64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the timespec it is given and nothing else.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec * 1_000_000_000 + ts.tv_nsec
+}
+
+fn isolated() -> bool {
+    let text = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
+    text.lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next().map(str::trim))
+        .all(|i| i == "lo")
+}
+
+/// A child process: SIGTERM on drop, SIGKILL after 3 s.
+struct Proc(Child);
+impl Drop for Proc {
+    fn drop(&mut self) {
+        // SAFETY: kill(2) on our own child's pid.
+        unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
+        for _ in 0..150 {
+            if let Ok(Some(_)) = self.0.try_wait() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Every line of `r` with the monotonic time it was read.
+fn lines<R: std::io::Read + Send + 'static>(r: R) -> Receiver<(i64, String)> {
+    let (tx, rx) = channel();
+    std::thread::spawn(move || {
+        for l in BufReader::new(r).lines() {
+            let Ok(l) = l else { break };
+            if tx.send((mono_ns(), l)).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+/// The next line of `rx` containing `pat` within `timeout`, with its read time.
+fn wait_for(rx: &Receiver<(i64, String)>, pat: &str, timeout: Duration) -> Option<(i64, String)> {
+    let end = mono_ns() + timeout.as_nanos() as i64;
+    loop {
+        let left = end - mono_ns();
+        if left <= 0 {
+            return None;
+        }
+        match rx.recv_timeout(Duration::from_nanos(left as u64)) {
+            Ok((t, l)) if l.contains(pat) => return Some((t, l)),
+            Ok(_) => {}
+            Err(_) => return None,
+        }
+    }
+}
+
+/// The `"t": N` of a JSON line of the peer.
+fn json_t(line: &str) -> i64 {
+    let v: serde_json::Value = serde_json::from_str(line).expect("peer JSON line");
+    v["t"].as_i64().expect("t")
+}
+
+fn peer(domain: u16, args: &[&str]) -> (Proc, Receiver<(i64, String)>) {
+    let mut c = common::python();
+    c.arg(common::peer_script("startup_peer.py"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null());
+    let mut child = c.spawn().expect("start the rclpy peer");
+    let out: ChildStdout = child.stdout.take().expect("stdout");
+    (Proc(child), lines(out))
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Subject {
+    Echo,
+    NodeCold,
+    NodeWarm,
+    NodeNoCache,
+}
+
+impl Subject {
+    fn name(self) -> &'static str {
+        match self {
+            Subject::Echo => "echo",
+            Subject::NodeCold => "node-cold",
+            Subject::NodeWarm => "node-warm",
+            Subject::NodeNoCache => "node-nocache",
+        }
+    }
+}
+
+#[derive(Default)]
+struct Stats {
+    ready: Vec<f64>,
+    first: Vec<f64>,
+    set_answer: Vec<f64>,
+    set_first: Vec<f64>,
+}
+
+fn summary(v: &[f64]) -> String {
+    if v.is_empty() {
+        return "-".into();
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    format!(
+        "median {:.3} s  min {:.3}  max {:.3}  all [{}]",
+        s[s.len() / 2],
+        s[0],
+        s[s.len() - 1],
+        v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(" ")
+    )
+}
+
+/// One start-up of `subject` in front of a running controller on `domain`.
+fn run_once(subject: Subject, domain: u16, cache: &PathBuf, stats: &mut Stats) {
+    let (_ctl, ctl) = peer(domain, &["controller", "60"]);
+    wait_for(&ctl, "\"started\"", Duration::from_secs(30)).expect("controller started");
+    // already publishing, its participant announced
+    std::thread::sleep(Duration::from_millis(500));
+    let t0 = mono_ns();
+    let (subject_proc, ready_rx, ready_pat) = match subject {
+        Subject::Echo => {
+            let (p, rx) = peer(domain, &["echo"]);
+            (p, rx, "\"ready\"")
+        }
+        _ => {
+            let enabled = subject != Subject::NodeNoCache;
+            let mut c = Command::new(env!("CARGO_BIN_EXE_flipper_lift"));
+            c.args(["node", "--ros-args", "-p", "inputs.timeout:=100.0"])
+                .args(["-p", &format!("model_cache.enabled:={enabled}")])
+                .args(["-p", &format!("model_cache.dir:={}", cache.display())])
+                .env("ROS_DOMAIN_ID", domain.to_string())
+                .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+                .env_remove("RCUTILS_CONSOLE_OUTPUT_FORMAT")
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped());
+            let mut child = c.spawn().expect("start the node");
+            let err = child.stderr.take().expect("stderr");
+            (Proc(child), lines(err), " ready on domain")
+        }
+    };
+    let first = wait_for(&ctl, "\"first\"", Duration::from_secs(30)).expect("first prediction");
+    let ready = wait_for(&ready_rx, ready_pat, Duration::from_secs(5)).expect("ready line");
+    let ready_t = if subject == Subject::Echo {
+        json_t(&ready.1)
+    } else {
+        ready.0
+    };
+    stats.ready.push((ready_t - t0) as f64 * 1e-9);
+    stats.first.push((json_t(&first.1) - t0) as f64 * 1e-9);
+
+    if matches!(subject, Subject::NodeWarm | Subject::NodeNoCache) {
+        // a geometry change to a span not used before (never cached: a fresh build each time)
+        let span = 3.6 + 0.001 * domain as f64;
+        let (_set, set) = peer(domain, &["setparam", "wing.semi_span", &format!("{span}")]);
+        let sent = wait_for(&set, "set_sent", Duration::from_secs(30)).expect("set_sent");
+        let answer = wait_for(&set, "set_result", Duration::from_secs(60)).expect("set_result");
+        assert!(answer.1.contains("\"ok\": true"), "set refused: {}", answer.1);
+        // the controller prints kind=pred at every change of C_L at its fixed inputs
+        let changed = wait_for(&ctl, "\"pred\"", Duration::from_secs(30)).expect("prediction of the new model");
+        let t_sent = json_t(&sent.1);
+        stats.set_answer.push((json_t(&answer.1) - t_sent) as f64 * 1e-9);
+        stats.set_first.push((json_t(&changed.1) - t_sent) as f64 * 1e-9);
+    }
+    drop(subject_proc);
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if !isolated() {
+        eprintln!(
+            "startup: refusing to run: DDS multicasts on every interface and this network namespace has more \
+             than loopback. Run it as\n  ../shared/bin/isolated cargo bench --offline --bench startup"
+        );
+        std::process::exit(2);
+    }
+    let runs: usize = args
+        .iter()
+        .position(|a| a == "--runs")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(9);
+    let mut subjects = vec![
+        Subject::Echo,
+        Subject::NodeNoCache,
+        Subject::NodeCold,
+        Subject::NodeWarm,
+    ];
+    if let Some(only) = args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)) {
+        subjects.retain(|s| only.split(',').any(|o| o == s.name()));
+    }
+    let cache = common::temp_dir("startup-cache");
+    println!(
+        "startup: {runs} runs of {:?}; cache {}",
+        subjects.iter().map(|s| s.name()).collect::<Vec<_>>(),
+        cache.display()
+    );
+    let mut stats: Vec<Stats> = subjects.iter().map(|_| Stats::default()).collect();
+    let mut domain = 100u16;
+    for run in 0..runs {
+        for (k, &s) in subjects.iter().enumerate() {
+            if s == Subject::NodeCold {
+                let _ = std::fs::remove_dir_all(&cache);
+            }
+            domain += 1;
+            run_once(s, domain, &cache, &mut stats[k]);
+            println!(
+                "run {run} {:<13} ready {:.3} s  first prediction {:.3} s",
+                s.name(),
+                stats[k].ready.last().copied().unwrap_or(f64::NAN),
+                stats[k].first.last().copied().unwrap_or(f64::NAN)
+            );
+        }
+    }
+    println!();
+    for (s, st) in subjects.iter().zip(&stats) {
+        println!("{:<13} spawn -> ready line:        {}", s.name(), summary(&st.ready));
+        println!("{:<13} spawn -> first prediction:  {}", s.name(), summary(&st.first));
+        if !st.set_answer.is_empty() {
+            println!("{:<13} set_parameters -> answer:   {}", s.name(), summary(&st.set_answer));
+            println!("{:<13} set_parameters -> new model's first prediction: {}", s.name(), summary(&st.set_first));
+        }
+    }
+}
