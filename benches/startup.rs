@@ -18,6 +18,8 @@
 //!   cargo bench --no-run --offline --bench startup        (outside: build)
 //!   FLIPPER_LIFT_PEERS=/work/main/.peers ../shared/bin/isolated \
 //!     cargo bench --offline --bench startup -- --runs 9
+//! (`cargo test --offline --bench startup -- --runs 9` runs it on the test profile's
+//! binaries, opt-level 2, sharing the test build.)
 //! `--runs N` (default 9), `--only a,b` to run some subjects only.
 
 use std::io::{BufRead, BufReader};
@@ -198,9 +200,12 @@ fn run_once(subject: Subject, domain: u16, cache: &PathBuf, stats: &mut Stats) {
         let sent = wait_for(&set, "set_sent", Duration::from_secs(30)).expect("set_sent");
         let answer = wait_for(&set, "set_result", Duration::from_secs(60)).expect("set_result");
         assert!(answer.1.contains("\"ok\": true"), "set refused: {}", answer.1);
-        // the controller prints kind=pred at every change of C_L at its fixed inputs
-        let changed = wait_for(&ctl, "\"pred\"", Duration::from_secs(30)).expect("prediction of the new model");
+        // the controller prints kind=pred at every change of C_L at its fixed inputs (the
+        // first at its first prediction): the first one after the request is the new model
         let t_sent = json_t(&sent.1);
+        let changed = std::iter::from_fn(|| wait_for(&ctl, "\"pred\"", Duration::from_secs(30)))
+            .find(|(_, l)| json_t(l) > t_sent)
+            .expect("prediction of the new model");
         stats.set_answer.push((json_t(&answer.1) - t_sent) as f64 * 1e-9);
         stats.set_first.push((json_t(&changed.1) - t_sent) as f64 * 1e-9);
     }
@@ -259,8 +264,16 @@ fn main() {
         println!("{:<13} spawn -> ready line:        {}", s.name(), summary(&st.ready));
         println!("{:<13} spawn -> first prediction:  {}", s.name(), summary(&st.first));
         if !st.set_answer.is_empty() {
-            println!("{:<13} set_parameters -> answer:   {}", s.name(), summary(&st.set_answer));
-            println!("{:<13} set_parameters -> new model's first prediction: {}", s.name(), summary(&st.set_first));
+            println!(
+                "{:<13} set_parameters -> answer:   {}",
+                s.name(),
+                summary(&st.set_answer)
+            );
+            println!(
+                "{:<13} set_parameters -> new model's first prediction: {}",
+                s.name(),
+                summary(&st.set_first)
+            );
         }
     }
 }

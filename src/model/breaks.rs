@@ -13,7 +13,7 @@
 
 /// A polynomial through up to four points (t, v), t in table-interval units from the left
 /// node of the interval it serves; evaluated in Lagrange form.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Part {
     n: usize,
     t: [f64; 4],
@@ -67,7 +67,7 @@ impl Part {
 
 /// The interpolation of one station's α_st over one table interval: `left` below `split`,
 /// `right` from it on (no split: `split` = +∞ and only `left` is used).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Override {
     pub split: f64,
     pub left: Part,

@@ -26,7 +26,7 @@ use super::StallSummary;
 
 /// A station's stall angle and those of its two neighbours, rad: the data of the quadratic
 /// reconstruction of α_st(θ) over the station's cell.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Cell {
     /// α_st at the station (the cell centre, x = 0).
     pub alpha_st: f64,

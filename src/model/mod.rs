@@ -6,6 +6,7 @@
 //! the whole lift curve at one speed.
 
 pub mod breaks;
+pub mod cache;
 pub mod error;
 pub mod joukowski;
 pub mod lift;
@@ -302,7 +303,7 @@ enum SpeedTableChoice {
     Skip,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct SpeedTable {
     ln_lo: f64,
     step: f64,
@@ -360,7 +361,7 @@ const BIN_WIDTH: f64 = 0.25 * std::f64::consts::PI / 180.0;
 /// Bins covering 0 ≤ |α| < 90°.
 const BINS: usize = 361;
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 struct Bin {
     /// Σ attached-state weights (lift, drag, moment) of the stations attached over the
     /// whole bin.

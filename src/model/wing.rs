@@ -53,7 +53,7 @@ pub struct Station {
 /// moment `moment`·|α|·sgn α, half-span lift `half`·|α|·sgn α; stalled: lift `lift`·sgn α,
 /// drag `induced`·|α| + `profile`·sin²α, moment `moment`·sgn α, half-span lift `half`·sgn α,
 /// stalled area `area`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Weights {
     /// Lift weight (the station's `attached` or `stalled`), m².
     pub lift: f64,

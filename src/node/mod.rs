@@ -17,9 +17,9 @@ pub mod services;
 /// The diagnostics status, now in [`crate::core::diagnostics`].
 pub use crate::core::diagnostics;
 
-use crate::core::machine::{Action, Answer, Built, Event, KinSample, Level, NodeCore};
+use crate::core::machine::{Action, Answer, BuildRequest, Built, Event, KinSample, Level, NodeCore};
 use crate::cycle::Input;
-use crate::model::Model;
+use crate::model::cache::{self, TableCache};
 use crate::msgs::{
     Clock as ClockMsg, Float64, JointState, LiftCurve, LiftPrediction, TwistStamped, Vector3Stamped, WrenchStamped,
 };
@@ -157,9 +157,13 @@ impl Log {
     }
 }
 
+/// A finished build and the model cache's warnings for the log.
+type BuildDone = (Built, Vec<String>);
+
 /// Runs a build on a thread of its own below the prediction path's priority (nice 10; the
-/// model's own worker threads inherit it) and sends the result back.
-fn spawn_build(req: crate::core::machine::BuildRequest, tx: tokio::sync::mpsc::UnboundedSender<Built>) {
+/// model's own worker threads inherit it), through the model cache, and sends the result
+/// back.
+fn spawn_build(req: BuildRequest, cache: Option<TableCache>, tx: tokio::sync::mpsc::UnboundedSender<BuildDone>) {
     let generation = req.generation;
     let back = tx.clone();
     let spawned = std::thread::Builder::new().name("model-build".into()).spawn(move || {
@@ -167,14 +171,21 @@ fn spawn_build(req: crate::core::machine::BuildRequest, tx: tokio::sync::mpsc::U
         unsafe {
             libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, 10);
         }
-        let _ = tx.send(req.run());
+        let mut warnings = Vec::new();
+        let built = req.run_with(|p| {
+            let (m, report) = cache::build(cache.as_ref(), p)?;
+            warnings = report.map(|r| r.warnings()).unwrap_or_default();
+            Ok(m)
+        });
+        let _ = tx.send((built, warnings));
     });
     // no thread, no build: refused like a failed one (the request waiting for it is answered)
     if let Err(e) = spawned {
-        let _ = back.send(Built {
+        let built = Built {
             generation,
             result: Err(format!("cannot start the model build thread: {e}")),
-        });
+        };
+        let _ = back.send((built, Vec::new()));
     }
 }
 
@@ -578,9 +589,21 @@ fn endpoints(ros: &RosArgs, env: &DdsEnv, config: &NodeConfig) -> anyhow::Result
 
 async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let env = DdsEnv::from_env()?;
-    // The first model is built before the node appears (about a second on the defaults).
-    let model =
-        Arc::new(Model::new(&config.model).map_err(|e| anyhow!("cannot build the model from the parameters: {e}"))?);
+    // The first model builds (or loads from the cache) on a thread of its own while the
+    // participant, the endpoints and the spinner come up, so that discovery overlaps it.
+    let started = Instant::now();
+    let table_cache = config.model_cache.cache();
+    let (model_tx, model_rx) = tokio::sync::oneshot::channel();
+    {
+        let (params, cache) = (config.model.clone(), table_cache.clone());
+        std::thread::Builder::new()
+            .name("model-build".into())
+            .spawn(move || {
+                let r = cache::build(cache.as_ref(), &params);
+                let _ = model_tx.send((r, started.elapsed()));
+            })
+            .context("cannot start the model build thread")?;
+    }
 
     let Endpoints {
         mut node,
@@ -595,7 +618,24 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let spinner = dds(node.spinner(), "cannot create the spinner")?;
     let spin_task = tokio::spawn(spinner.spin());
 
-    let (build_tx, mut build_rx) = tokio::sync::mpsc::unbounded_channel::<Built>();
+    let (built, took) = model_rx.await.context("the model build thread ended without a model")?;
+    let (model, report) = built.map_err(|e| anyhow!("cannot build the model from the parameters: {e}"))?;
+    // the core's ROS time before there is a core: sim time has not started yet
+    let now = if config.use_sim_time { 0 } else { system_now() };
+    let what = report
+        .as_ref()
+        .map_or("speed table built (model cache off)".into(), |r| r.summary());
+    w.log.log(
+        Level::Info,
+        now,
+        &format!("model ready in {:.3} s: {what}", took.as_secs_f64()),
+    );
+    for text in report.map(|r| r.warnings()).unwrap_or_default() {
+        w.log.log(Level::Warn, now, &text);
+    }
+    let model = Arc::new(model);
+
+    let (build_tx, mut build_rx) = tokio::sync::mpsc::unbounded_channel::<BuildDone>();
     let mut core = NodeCore::new(config, model, &fqn);
     let now = system_now();
     for a in core.start(now) {
@@ -655,7 +695,12 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
                 let matched = inputs.matched(&node);
                 Event::Diagnostics { window, links: watch.links(&matched) }
             }
-            Some(b) = build_rx.recv() => Event::Built(b),
+            Some((b, warnings)) = build_rx.recv() => {
+                for text in warnings {
+                    w.log.log(Level::Warn, core.now(system_now()), &text);
+                }
+                Event::Built(b)
+            }
             Some(Ok((id, req))) = get_s.next() => { reply_to = Some(id); Event::GetParameters { names: req.names } }
             Some(Ok((id, req))) = types_s.next() => { reply_to = Some(id); Event::GetParameterTypes { names: req.names } }
             Some(Ok((id, req))) = list_s.next() => {
@@ -678,7 +723,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
         let mut exit = false;
         for a in actions {
             match a {
-                Action::Build(req) => spawn_build(req, build_tx.clone()),
+                Action::Build(req) => spawn_build(req, table_cache.clone(), build_tx.clone()),
                 Action::WallTimer(p) => {
                     period = p;
                     timer = wall_timer(p);

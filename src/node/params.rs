@@ -8,7 +8,14 @@ use crate::params::{parse_value_text, ParamError, ParamValue};
 
 /// Names that cannot change once the node runs (they shape DDS entities): the declarations
 /// marked read-only (a unit test checks that the two agree).
-pub const READ_ONLY: &[&str] = &["inputs.reliability", "inputs.depth", "output.depth", "inputs.mode"];
+pub const READ_ONLY: &[&str] = &[
+    "inputs.reliability",
+    "inputs.depth",
+    "output.depth",
+    "inputs.mode",
+    "model_cache.enabled",
+    "model_cache.dir",
+];
 
 /// Parses `-p NAME:=VALUE` text for any node parameter.
 pub fn parse_cli_value(name: &str, text: &str) -> Result<ParamValue, ParamError> {

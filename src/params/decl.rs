@@ -95,6 +95,23 @@ pub struct Config {
     pub fin_joint: String,
     /// `fin.position`, `fin.orientation_rpy`.
     pub fin: FinPose,
+    /// `model_cache.enabled`, `model_cache.dir`: the on-disk table cache.
+    pub model_cache: ModelCacheConfig,
+}
+
+/// Where the built speed tables are kept ([`crate::model::cache`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelCacheConfig {
+    pub enabled: bool,
+    /// "" for the XDG location ($XDG_CACHE_HOME/flipper_lift, else ~/.cache/flipper_lift).
+    pub dir: String,
+}
+
+impl ModelCacheConfig {
+    /// The cache these settings name (`None`: off, or no directory to be had).
+    pub fn cache(&self) -> Option<crate::model::cache::TableCache> {
+        crate::model::cache::TableCache::from_settings(self.enabled, &self.dir)
+    }
 }
 
 impl Default for Config {
@@ -116,6 +133,10 @@ impl Default for Config {
             inputs_mode: InputsMode::Scalar,
             fin_joint: "fin_joint".into(),
             fin: FinPose::default(),
+            model_cache: ModelCacheConfig {
+                enabled: true,
+                dir: String::new(),
+            },
         }
     }
 }
@@ -457,6 +478,25 @@ pub static PARAMS: &[ParamSpec] = &[
     )
     .range(-7.0, 7.0)
     .length(3),
+    // ---- node: start-up (issue 11)
+    ParamSpec::new(
+        "model_cache.enabled",
+        ParamKind::Bool,
+        "",
+        |c| ParamValue::Bool(c.model_cache.enabled),
+        |c, v| c.model_cache.enabled = v.as_bool(),
+        "keep built speed tables on disk (model_cache.dir) and start from them when valid; read-only after start",
+    )
+    .read_only(),
+    ParamSpec::new(
+        "model_cache.dir",
+        ParamKind::String,
+        "",
+        |c| ParamValue::String(c.model_cache.dir.clone()),
+        |c, v| c.model_cache.dir = v.as_str().to_string(),
+        "directory of the speed-table cache; empty: $XDG_CACHE_HOME/flipper_lift, else ~/.cache/flipper_lift; read-only after start",
+    )
+    .read_only(),
 ];
 
 /// Every parameter, in the order they are listed.

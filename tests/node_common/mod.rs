@@ -44,6 +44,8 @@ impl NodeProc {
             .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
             .env_remove("ROS_LOCALHOST_ONLY")
             .env_remove("RCUTILS_CONSOLE_OUTPUT_FORMAT")
+            // the model cache of every test node in the build tree, never the user's home
+            .env("XDG_CACHE_HOME", dir.join("xdg-cache"))
             .envs(envs.iter().copied())
             .stdout(Stdio::null())
             .stderr(f)
