@@ -9,6 +9,8 @@
 //!     ip route add 224.0.0.0/4 dev lo; cargo bench --offline --bench node_latency'
 //! Build first outside the namespace (`cargo bench --no-run`). `-- --quick` (or
 //! NODE_LATENCY_QUICK=1) shortens every phase (the 60 s 1 kHz load run becomes 5 s).
+//! The latency part alternates relay and node ALTERNATIONS (5) times and states the
+//! relay-to-relay spread beside the node/relay ratios of the runs' medians.
 
 use flipper_lift::msgs::{Float64, LiftPrediction};
 use futures::StreamExt;
@@ -18,6 +20,9 @@ use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+
+/// Relay/node pairs of the latency part, interleaved.
+const ALTERNATIONS: usize = 5;
 
 const AOA_STEP: f64 = 1e-6; // sample i carries angle i * 1e-6 rad (< 0.1 rad for 60000 samples)
 
@@ -237,7 +242,8 @@ fn pct(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
-fn report(name: &str, r: &mut Run) -> f64 {
+/// Prints a run's figures; returns its (p50, p99), s.
+fn report(name: &str, r: &mut Run) -> (f64, f64) {
     let p50 = pct(&mut r.latencies, 0.5);
     let p99 = pct(&mut r.latencies, 0.99);
     let max = pct(&mut r.latencies, 1.0);
@@ -250,7 +256,7 @@ fn report(name: &str, r: &mut Run) -> f64 {
         p99 * 1e6,
         max * 1e6
     );
-    p50
+    (p50, p99)
 }
 
 fn main() {
@@ -284,6 +290,11 @@ fn main() {
                 .args(["node", "--ros-args", "-p", "inputs.timeout:=100.0"])
                 .env("ROS_DOMAIN_ID", domain.to_string())
                 .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+                // the model cache in the build tree, never the user's home
+                .env(
+                    "XDG_CACHE_HOME",
+                    concat!(env!("CARGO_MANIFEST_DIR"), "/target/test-tmp/xdg-cache"),
+                )
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
                 .spawn()
@@ -301,34 +312,53 @@ fn main() {
         )
     };
 
-    // 1. latency: relay, node, relay again (the baseline brackets the node run)
+    // 1. latency: ALTERNATIONS relay/node pairs, interleaved so that machine load hits both
+    //    alike; the relay-to-relay spread is the noise the ratio is read against
     let warm = Duration::from_millis(500);
-    let mut relay_p50 = Vec::new();
-    let node_p50;
-    {
-        let _r = start_relay(150);
-        let mut peer = make_node(150, "bench_peer_relay_a");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        relay_p50.push(report("echo relay (baseline) #1", &mut r));
+    let mut relay: Vec<(f64, f64)> = Vec::new();
+    let mut node: Vec<(f64, f64)> = Vec::new();
+    let mut node_rss = (0, 0);
+    for k in 0..ALTERNATIONS {
+        let d = 150 + 2 * k as u16;
+        {
+            let _r = start_relay(d);
+            let mut peer = make_node(d, &format!("bench_peer_relay_{k}"));
+            let mut r = measure(&mut peer, n_lat, lat_rate, warm);
+            relay.push(report(&format!("echo relay (baseline) #{k}"), &mut r));
+        }
+        {
+            let n = start_node(d + 1);
+            let mut peer = make_node(d + 1, &format!("bench_peer_node_{k}"));
+            let mut r = measure(&mut peer, n_lat, lat_rate, warm);
+            node.push(report(&format!("flipper_lift node #{k}"), &mut r));
+            node_rss = rss_kib(n.0.id());
+        }
     }
-    let node_rss;
-    {
-        let n = start_node(151);
-        let mut peer = make_node(151, "bench_peer_node");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        node_p50 = report("flipper_lift node", &mut r);
-        node_rss = rss_kib(n.0.id());
-    }
-    {
-        let _r = start_relay(152);
-        let mut peer = make_node(152, "bench_peer_relay_b");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        relay_p50.push(report("echo relay (baseline) #2", &mut r));
-    }
-    let base = relay_p50.iter().sum::<f64>() / relay_p50.len() as f64;
+    let median = |v: &[f64]| {
+        let mut v = v.to_vec();
+        pct(&mut v, 0.5)
+    };
+    let (rp50, rp99): (Vec<f64>, Vec<f64>) = relay.iter().copied().unzip();
+    let (np50, np99): (Vec<f64>, Vec<f64>) = node.iter().copied().unzip();
+    let spread = |v: &[f64]| {
+        let (lo, hi) = (
+            v.iter().cloned().fold(f64::MAX, f64::min),
+            v.iter().cloned().fold(0.0, f64::max),
+        );
+        format!("{:.1}..{:.1} us ({:.1} %)", lo * 1e6, hi * 1e6, (hi / lo - 1.0) * 100.0)
+    };
     println!(
-        "median latency ratio node / echo relay = {:.3} (target <= 1.1); node RSS {:.1} MiB (peak {:.1} MiB)",
-        node_p50 / base,
+        "relay p50 over the {ALTERNATIONS} runs {}, p99 {}; node p50 {}, p99 {}",
+        spread(&rp50),
+        spread(&rp99),
+        spread(&np50),
+        spread(&np99)
+    );
+    println!(
+        "median of the runs' p50: node / echo relay = {:.3} (target <= 1.05); p99: {:.3} (target <= 1.5); \
+         node RSS {:.1} MiB (peak {:.1} MiB)",
+        median(&np50) / median(&rp50),
+        median(&np99) / median(&rp99),
         node_rss.0 as f64 / 1024.0,
         node_rss.1 as f64 / 1024.0
     );
