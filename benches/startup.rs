@@ -11,8 +11,9 @@
 //!   node-warm   flipper_lift with the cache the cold run of the same run wrote
 //!   node-nocache  flipper_lift with model_cache.enabled false (today's start-up)
 //! and, once per run on the warm and the uncached node, a geometry change: `set_parameters
-//! wing.semi_span` from a second rclpy process, timed from the request going out to its
-//! answer and to the first prediction of the new model.
+//! wing.semi_span` to a span not used before (a cache miss) from a second rclpy process,
+//! timed from the request going out to its answer and to the first prediction of the new
+//! model; on the warm node then back to the start-up span (a cache hit), timed the same way.
 //!
 //! DDS multicasts on every interface: runs only in a loopback-only network namespace.
 //!   cargo bench --no-run --offline --bench startup        (outside: build)
@@ -23,13 +24,12 @@
 //! `--runs N` (default 9), `--only a,b` to run some subjects only.
 
 use std::io::{BufRead, BufReader};
-use std::path::PathBuf;
+use std::path::Path;
 use std::process::{Child, ChildStdout, Command, Stdio};
 use std::sync::mpsc::{channel, Receiver};
 use std::time::Duration;
 
 #[path = "../tests/common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
 /// CLOCK_MONOTONIC in ns (Python's time.monotonic_ns reads the same clock).
@@ -38,14 +38,6 @@ fn mono_ns() -> i64 {
     // SAFETY: clock_gettime writes the timespec it is given and nothing else.
     unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
     ts.tv_sec * 1_000_000_000 + ts.tv_nsec
-}
-
-fn isolated() -> bool {
-    let text = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
-    text.lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next().map(str::trim))
-        .all(|i| i == "lo")
 }
 
 /// A child process: SIGTERM on drop, SIGKILL after 3 s.
@@ -138,6 +130,8 @@ struct Stats {
     first: Vec<f64>,
     set_answer: Vec<f64>,
     set_first: Vec<f64>,
+    hit_answer: Vec<f64>,
+    hit_first: Vec<f64>,
 }
 
 fn summary(v: &[f64]) -> String {
@@ -156,7 +150,7 @@ fn summary(v: &[f64]) -> String {
 }
 
 /// One start-up of `subject` in front of a running controller on `domain`.
-fn run_once(subject: Subject, domain: u16, cache: &PathBuf, stats: &mut Stats) {
+fn run_once(subject: Subject, domain: u16, cache: &Path, stats: &mut Stats) {
     let (_ctl, ctl) = peer(domain, &["controller", "60"]);
     wait_for(&ctl, "\"started\"", Duration::from_secs(30)).expect("controller started");
     // already publishing, its participant announced
@@ -194,27 +188,42 @@ fn run_once(subject: Subject, domain: u16, cache: &PathBuf, stats: &mut Stats) {
     stats.first.push((json_t(&first.1) - t0) as f64 * 1e-9);
 
     if matches!(subject, Subject::NodeWarm | Subject::NodeNoCache) {
-        // a geometry change to a span not used before (never cached: a fresh build each time)
-        let span = 3.6 + 0.001 * domain as f64;
-        let (_set, set) = peer(domain, &["setparam", "wing.semi_span", &format!("{span}")]);
-        let sent = wait_for(&set, "set_sent", Duration::from_secs(30)).expect("set_sent");
-        let answer = wait_for(&set, "set_result", Duration::from_secs(60)).expect("set_result");
-        assert!(answer.1.contains("\"ok\": true"), "set refused: {}", answer.1);
-        // the controller prints kind=pred at every change of C_L at its fixed inputs (the
-        // first at its first prediction): the first one after the request is the new model
-        let t_sent = json_t(&sent.1);
-        let changed = std::iter::from_fn(|| wait_for(&ctl, "\"pred\"", Duration::from_secs(30)))
-            .find(|(_, l)| json_t(l) > t_sent)
-            .expect("prediction of the new model");
-        stats.set_answer.push((json_t(&answer.1) - t_sent) as f64 * 1e-9);
-        stats.set_first.push((json_t(&changed.1) - t_sent) as f64 * 1e-9);
+        // a span not used before: a cache miss, a fresh build
+        let (a, f) = geometry_change(domain, &ctl, 3.6 + 0.001 * domain as f64);
+        stats.set_answer.push(a);
+        stats.set_first.push(f);
+        if subject == Subject::NodeWarm {
+            // back to the start-up geometry (3.6 m, params/humpback_flipper.yaml): a cache hit
+            let (a, f) = geometry_change(domain, &ctl, 3.6);
+            stats.hit_answer.push(a);
+            stats.hit_first.push(f);
+        }
     }
     drop(subject_proc);
 }
 
+/// Sets `wing.semi_span` from a fresh rclpy process: seconds from the request going out to
+/// its answer and to the controller's first prediction of the new model.
+fn geometry_change(domain: u16, ctl: &Receiver<(i64, String)>, span: f64) -> (f64, f64) {
+    let (_set, set) = peer(domain, &["setparam", "wing.semi_span", &format!("{span}")]);
+    let sent = wait_for(&set, "set_sent", Duration::from_secs(30)).expect("set_sent");
+    let answer = wait_for(&set, "set_result", Duration::from_secs(60)).expect("set_result");
+    assert!(answer.1.contains("\"ok\": true"), "set refused: {}", answer.1);
+    // the controller prints kind=pred at every change of C_L at its fixed inputs (the first
+    // at its first prediction): the first one after the request is the new model's
+    let t_sent = json_t(&sent.1);
+    let changed = std::iter::from_fn(|| wait_for(ctl, "\"pred\"", Duration::from_secs(30)))
+        .find(|(_, l)| json_t(l) > t_sent)
+        .expect("prediction of the new model");
+    (
+        (json_t(&answer.1) - t_sent) as f64 * 1e-9,
+        (json_t(&changed.1) - t_sent) as f64 * 1e-9,
+    )
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    if !isolated() {
+    if !common::is_isolated() {
         eprintln!(
             "startup: refusing to run: DDS multicasts on every interface and this network namespace has more \
              than loopback. Run it as\n  ../shared/bin/isolated cargo bench --offline --bench startup"
@@ -273,6 +282,14 @@ fn main() {
                 "{:<13} set_parameters -> new model's first prediction: {}",
                 s.name(),
                 summary(&st.set_first)
+            );
+        }
+        if !st.hit_answer.is_empty() {
+            let n = s.name();
+            println!("{n:<13} back to a cached geometry: answer {}", summary(&st.hit_answer));
+            println!(
+                "{n:<13} back to a cached geometry: first prediction {}",
+                summary(&st.hit_first)
             );
         }
     }

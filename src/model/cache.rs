@@ -220,7 +220,7 @@ impl TableCache {
             })
             .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
             .collect();
-        files.sort_by(|a, b| b.0.cmp(&a.0));
+        files.sort_by_key(|f| std::cmp::Reverse(f.0));
         for (_, p) in files.into_iter().skip(KEEP) {
             if p != keep {
                 let _ = std::fs::remove_file(p);
@@ -292,7 +292,7 @@ impl SpeedTable {
     fn check(&self, n_st: usize) -> Result<(), String> {
         let fail = |what: &str| Err(format!("inconsistent table: {what}"));
         let n = self.nodes;
-        if n < 4 || self.n_st != n_st || !(self.step > 0.0) || !self.ln_lo.is_finite() {
+        if n < 4 || self.n_st != n_st || !(self.step.is_finite() && self.step > 0.0) || !self.ln_lo.is_finite() {
             return fail("node count, station count or spacing");
         }
         let intervals = (n - 1) * n_st;

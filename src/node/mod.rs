@@ -589,6 +589,11 @@ fn endpoints(ros: &RosArgs, env: &DdsEnv, config: &NodeConfig) -> anyhow::Result
 
 async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let env = DdsEnv::from_env()?;
+    // before anything is announced: a SIGTERM right after the ready line is a clean shutdown
+    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+        .context("cannot install the SIGTERM handler")?;
+    let mut sigint = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt())
+        .context("cannot install the SIGINT handler")?;
     // The first model builds (or loads from the cache) on a thread of its own while the
     // participant, the endpoints and the spinner come up, so that discovery overlaps it.
     let started = Instant::now();
@@ -618,13 +623,30 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let spinner = dds(node.spinner(), "cannot create the spinner")?;
     let spin_task = tokio::spawn(spinner.spin());
 
-    let (built, took) = model_rx.await.context("the model build thread ended without a model")?;
-    let (model, report) = built.map_err(|e| anyhow!("cannot build the model from the parameters: {e}"))?;
     // the core's ROS time before there is a core: sim time has not started yet
-    let now = if config.use_sim_time { 0 } else { system_now() };
-    let what = report
-        .as_ref()
-        .map_or("speed table built (model cache off)".into(), |r| r.summary());
+    let pre_core_now = || if config.use_sim_time { 0 } else { system_now() };
+    // a signal during the build ends the node at once (the build thread dies with the process)
+    let waited = tokio::select! {
+        r = model_rx => Ok(r),
+        _ = sigterm.recv() => Err("SIGTERM"),
+        _ = sigint.recv() => Err("SIGINT"),
+    };
+    let (built, took) = match waited {
+        Ok(r) => r.context("the model build thread ended without a model")?,
+        Err(sig) => {
+            let text = format!("{sig}: shutting down before the model was ready");
+            w.log.log(Level::Info, pre_core_now(), &text);
+            node.stop_spinner();
+            let _ = tokio::time::timeout(Duration::from_secs(1), spin_task).await;
+            return Ok(());
+        }
+    };
+    let (model, report) = built.map_err(|e| anyhow!("cannot build the model from the parameters: {e}"))?;
+    let now = pre_core_now();
+    let what = report.as_ref().map_or(
+        "speed table built (model cache off: model_cache.enabled false, or neither XDG_CACHE_HOME nor HOME set)".into(),
+        |r| r.summary(),
+    );
     w.log.log(
         Level::Info,
         now,
@@ -660,11 +682,6 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> anyhow::Result<()> {
     let list_s = servers.list.receive_request_stream();
     let describe_s = servers.describe.receive_request_stream();
     futures::pin_mut!(clock_stream, get_s, types_s, set_s, set_atomic_s, list_s, describe_s);
-
-    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
-        .context("cannot install the SIGTERM handler")?;
-    let mut sigint = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt())
-        .context("cannot install the SIGINT handler")?;
 
     let mut period = core.wall_timer_period();
     let mut timer = wall_timer(period);

@@ -93,17 +93,26 @@ pub fn unique_domain_id(base: u16) -> u16 {
     base + n
 }
 
+/// The network interfaces of this process's namespace.
+fn interfaces() -> Vec<String> {
+    let text = std::fs::read_to_string("/proc/net/dev").expect("read /proc/net/dev");
+    text.lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next().map(|i| i.trim().to_string()))
+        .collect()
+}
+
+/// True in a network namespace whose only interface is loopback.
+pub fn is_isolated() -> bool {
+    interfaces().iter().all(|i| i == "lo")
+}
+
 /// Panics unless this process is in a network namespace whose only interface is loopback:
 /// DDS multicast must never reach a real network.
 pub fn assert_isolated() {
-    let text = std::fs::read_to_string("/proc/net/dev").expect("read /proc/net/dev");
-    let ifaces: Vec<&str> = text
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next().map(str::trim))
-        .collect();
+    let ifaces = interfaces();
     assert!(
-        ifaces.iter().all(|i| *i == "lo"),
+        ifaces.iter().all(|i| i == "lo"),
         "DDS tests must run in a loopback-only network namespace (found interfaces {ifaces:?}); \
          use scripts/test-all.sh or ../shared/bin/isolated"
     );
