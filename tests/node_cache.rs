@@ -1,7 +1,8 @@
 //! The node with the model cache (issue 11): a corrupt table file is rebuilt with one
 //! warning in the log and rewritten (the next start reads it); `model_cache.enabled false`
-//! writes nothing, neither in `model_cache.dir` nor in the XDG location. Every cache is a
-//! fresh directory under target/test-tmp. Runs in the loopback-only namespace.
+//! writes nothing, neither in `model_cache.dir` nor in the XDG location; a SIGTERM during the
+//! first build is a clean exit. Every cache is a fresh directory under target/test-tmp.
+//! Runs in the loopback-only namespace.
 
 mod node_common;
 
@@ -84,4 +85,27 @@ fn cache_off_writes_nothing() {
     let log = start_and_stop(domain, std::path::Path::new(""), &xdg, true);
     assert!(log.contains("written to the model cache"), "{log}");
     assert_eq!(files(&xdg.join("flipper_lift")).len(), 1, "{log}");
+}
+
+#[test]
+fn sigterm_during_the_first_build_is_a_clean_exit() {
+    // the participant and the signal handlers exist before the model (cache off: a full
+    // build, 0.5 s idle and more under load); a SIGTERM then ends the node at once, cleanly
+    common::assert_isolated();
+    let domain = common::unique_domain_id(BASE);
+    let mut n = NodeProc::start(domain, &["-p", "model_cache.enabled:=false"]);
+    assert!(wait_for_log(&n, "parameters from", 30 * S), "{}", n.log_text());
+    std::thread::sleep(Duration::from_millis(150));
+    let status = n.signal_and_wait("TERM", 10 * S);
+    let log = n.log_text();
+    assert!(status.is_some_and(|s| s.success()), "{status:?}: {log}");
+    assert!(
+        log.contains("SIGTERM: shutting down before the model was ready"),
+        "{log}"
+    );
+    // it did not wait for the build to finish
+    assert!(
+        !log.contains("model ready") && !log.contains("ready on domain"),
+        "{log}"
+    );
 }
