@@ -37,6 +37,7 @@ fn sourced(ws: &Path, script: &str) -> Command {
         ))
         .env_remove("FLIPPER_LIFT_PY")
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .env("XDG_CACHE_HOME", common::test_cache_home())
         .env("PATH", format!("{}:/usr/bin:/bin", venv.join("bin").display()));
     c
 }

@@ -100,6 +100,8 @@ fn run_line(home: &Path, line: &str) -> std::process::Output {
         .arg("-c")
         .arg(script)
         .env("HOME", home)
+        // the node's model cache under the scratch home, whatever the caller's XDG says
+        .env_remove("XDG_CACHE_HOME")
         .env("FLIPPER_LIFT_BIN", env!("CARGO_BIN_EXE_flipper_lift"))
         .env_remove("AMENT_PREFIX_PATH")
         .output()

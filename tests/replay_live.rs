@@ -32,6 +32,7 @@ fn live_replay_with_sim_time_equals_offline_replay() {
     let mut node = Command::new(bin())
         .args(["node", "--ros-args", "-p", "use_sim_time:=true"])
         .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("XDG_CACHE_HOME", test_cache_home())
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         .stdout(Stdio::null())
         .stderr(log)

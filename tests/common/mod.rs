@@ -75,7 +75,14 @@ pub fn python() -> Command {
     }
     c.env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST");
     c.env("PYTHONUNBUFFERED", "1");
+    // a node a Python script starts keeps its model cache in the build tree
+    c.env("XDG_CACHE_HOME", test_cache_home());
     c
+}
+
+/// `XDG_CACHE_HOME` of every node the tests start: the model cache stays under target/.
+pub fn test_cache_home() -> PathBuf {
+    root().join("target/test-tmp/xdg-cache")
 }
 
 /// Path of a Python peer script under `tests/peers/`.

@@ -45,7 +45,7 @@ impl NodeProc {
             .env_remove("ROS_LOCALHOST_ONLY")
             .env_remove("RCUTILS_CONSOLE_OUTPUT_FORMAT")
             // the model cache of every test node in the build tree, never the user's home
-            .env("XDG_CACHE_HOME", dir.join("xdg-cache"))
+            .env("XDG_CACHE_HOME", common::test_cache_home())
             .envs(envs.iter().copied())
             .stdout(Stdio::null())
             .stderr(f)
