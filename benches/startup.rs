@@ -21,7 +21,11 @@
 //!     cargo bench --offline --bench startup -- --runs 9
 //! (`cargo test --offline --bench startup -- --runs 9` runs it on the test profile's
 //! binaries, opt-level 2, sharing the test build.)
-//! `--runs N` (default 9), `--only a,b` to run some subjects only.
+//! `--runs N` (default 9), `--only a,b` to run some subjects only, `--controller-age S`
+//! (default 0.5): seconds from the controller's "started" line to the spawn. The age decides
+//! the DDS discovery path: while Fast DDS still sends its initial announcements (about the
+//! first 0.5 s) the node often hears one before its own first announcement and discovery
+//! takes ~0.1 s; with an older controller it takes ~1.1 s (see the README's start-up notes).
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -150,11 +154,11 @@ fn summary(v: &[f64]) -> String {
 }
 
 /// One start-up of `subject` in front of a running controller on `domain`.
-fn run_once(subject: Subject, domain: u16, cache: &Path, stats: &mut Stats) {
+fn run_once(subject: Subject, domain: u16, cache: &Path, age: Duration, stats: &mut Stats) {
     let (_ctl, ctl) = peer(domain, &["controller", "60"]);
     wait_for(&ctl, "\"started\"", Duration::from_secs(30)).expect("controller started");
     // already publishing, its participant announced
-    std::thread::sleep(Duration::from_millis(500));
+    std::thread::sleep(age);
     let t0 = mono_ns();
     let (subject_proc, ready_rx, ready_pat) = match subject {
         Subject::Echo => {
@@ -236,6 +240,13 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .and_then(|s| s.parse().ok())
         .unwrap_or(9);
+    let age = Duration::from_secs_f64(
+        args.iter()
+            .position(|a| a == "--controller-age")
+            .and_then(|i| args.get(i + 1))
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0.5),
+    );
     let mut subjects = vec![
         Subject::Echo,
         Subject::NodeNoCache,
@@ -247,8 +258,9 @@ fn main() {
     }
     let cache = common::temp_dir("startup-cache");
     println!(
-        "startup: {runs} runs of {:?}; cache {}",
+        "startup: {runs} runs of {:?}; the controller {:.1} s old at each spawn; cache {}",
         subjects.iter().map(|s| s.name()).collect::<Vec<_>>(),
+        age.as_secs_f64(),
         cache.display()
     );
     let mut stats: Vec<Stats> = subjects.iter().map(|_| Stats::default()).collect();
@@ -259,7 +271,7 @@ fn main() {
                 let _ = std::fs::remove_dir_all(&cache);
             }
             domain += 1;
-            run_once(s, domain, &cache, &mut stats[k]);
+            run_once(s, domain, &cache, age, &mut stats[k]);
             println!(
                 "run {run} {:<13} ready {:.3} s  first prediction {:.3} s",
                 s.name(),
