@@ -1,8 +1,9 @@
 """Prints the RTPS traffic on loopback with timestamps: a tcpdump for DDS discovery.
 
-Run as root inside the loopback-only network namespace (an AF_PACKET socket on lo), e.g.
-beside a start-up run of benches/startup.rs:
-    ../shared/bin/isolated sh -c 'python3 scripts/rtps_trace.py 8 > trace.txt & ...'
+Run as root inside the loopback-only network namespace (an AF_PACKET socket on lo), in the
+same namespace as the participants it is to see, e.g.
+    ../shared/bin/isolated sh -c 'python3 scripts/rtps_trace.py 8 > trace.txt & \
+        (start the peer, then the node) ; wait'
 Prints one line per submessage: CLOCK_MONOTONIC seconds, source GUID prefix (first 4
 bytes, which name the vendor's participant), destination port, submessage kind, the
 writer entity (SPDP, SEDP publications / subscriptions, or user) and for DATA the sequence
@@ -60,8 +61,8 @@ def main():
                 sn = struct.unpack('<iI' if flags & 1 else '>iI', body[12:20])
                 subs.append('%s(%s #%d)' % (name, entity(body[8:12]), (sn[0] << 32) + sn[1]))
             elif kind in (0x07, 0x08, 0x06) and len(body) >= 8:
-                w = body[4:8] if kind != 0x06 else body[4:8]
-                subs.append('%s(%s)' % (name, entity(w)))
+                # HEARTBEAT, GAP, ACKNACK: readerId, then the writerId it is about
+                subs.append('%s(%s)' % (name, entity(body[4:8])))
             elif kind not in (0x09, 0x0e, 0x01):
                 subs.append(name)
             if length == 0:
