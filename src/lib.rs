@@ -14,6 +14,7 @@
 //! - [`node`], [`replay`], [`cli`]: the thin shells (ROS 2 node, rosbag2 replay, commands).
 #![deny(clippy::float_cmp)]
 
+pub mod cache;
 pub mod cli;
 pub mod core;
 pub use crate::core::cycle;

@@ -75,7 +75,7 @@ pub fn z_of_distance(tau: f64) -> f64 {
 /// interval it serves. Points (z, v) with z = [`z_of_distance`] of τ ascending; evaluated by 4-point Lagrange
 /// interpolation in z over the four consecutive points around the query (clamped to the
 /// points' range; a single point is a constant).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Part {
     t_ref: f64,
     dir: f64,
@@ -190,7 +190,7 @@ impl Part {
 
 /// The interpolation of one station's α_st over one table interval: `left` below `split`,
 /// `right` from it on (no split: `split` = +∞ and only `left` is used).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Override {
     pub split: f64,
     pub left: Part,

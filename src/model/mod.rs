@@ -7,6 +7,7 @@
 
 pub mod breaks;
 pub mod cost;
+pub mod cache;
 pub mod error;
 pub mod joukowski;
 pub mod lift;
@@ -330,7 +331,7 @@ enum SpeedTableChoice {
     Skip,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct SpeedTable {
     ln_lo: f64,
     step: f64,
@@ -388,7 +389,7 @@ const BIN_WIDTH: f64 = 0.25 * std::f64::consts::PI / 180.0;
 /// Bins covering 0 ≤ |α| < 90°.
 const BINS: usize = 361;
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 struct Bin {
     /// Σ attached-state weights (lift, drag, moment) of the stations attached over the
     /// whole bin.

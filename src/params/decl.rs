@@ -104,6 +104,23 @@ pub struct Config {
     /// `numerics.build_budget`: the largest estimated build cost accepted, CPU s; 0 = no
     /// limit. Kept out of [`ModelParams`]: it is no geometry, so changing it rebuilds nothing.
     pub build_budget: f64,
+    /// `model_cache.enabled`, `model_cache.dir`: the on-disk table cache.
+    pub model_cache: ModelCacheConfig,
+}
+
+/// Where the built speed tables are kept ([`crate::model::cache`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelCacheConfig {
+    pub enabled: bool,
+    /// "" for the XDG location ($XDG_CACHE_HOME/flipper_lift, else ~/.cache/flipper_lift).
+    pub dir: String,
+}
+
+impl ModelCacheConfig {
+    /// The cache these settings name (`None`: off, or no directory to be had).
+    pub fn cache(&self) -> Option<crate::cache::TableCache> {
+        crate::cache::TableCache::from_settings(self.enabled, &self.dir)
+    }
 }
 
 impl Default for Config {
@@ -126,6 +143,10 @@ impl Default for Config {
             fin_joint: "fin_joint".into(),
             fin: FinPose::default(),
             build_budget: DEFAULT_BUILD_BUDGET,
+            model_cache: ModelCacheConfig {
+                enabled: true,
+                dir: String::new(),
+            },
         }
     }
 }
@@ -470,6 +491,25 @@ pub static PARAMS: &[ParamSpec] = &[
     // ---- model: build cost (issue 9)
     double!("numerics.build_budget", "s", build_budget, "largest estimated model build accepted, CPU seconds of the reference 2-core machine (model::cost; about 1 for the default flipper); a geometry estimated above it is refused before building, naming the costly parameters; 0 = no limit")
         .range(0.0, 1e6),
+    // ---- node: start-up (issue 11)
+    ParamSpec::new(
+        "model_cache.enabled",
+        ParamKind::Bool,
+        "",
+        |c| ParamValue::Bool(c.model_cache.enabled),
+        |c, v| c.model_cache.enabled = v.as_bool(),
+        "keep built speed tables on disk (model_cache.dir) and start from them when valid; read-only after start",
+    )
+    .read_only(),
+    ParamSpec::new(
+        "model_cache.dir",
+        ParamKind::String,
+        "",
+        |c| ParamValue::String(c.model_cache.dir.clone()),
+        |c, v| c.model_cache.dir = v.as_str().to_string(),
+        "directory of the speed-table cache; empty: $XDG_CACHE_HOME/flipper_lift, else ~/.cache/flipper_lift; read-only after start",
+    )
+    .read_only(),
 ];
 
 /// Every parameter, in the order they are listed.
