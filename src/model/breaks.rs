@@ -317,17 +317,9 @@ pub fn locate(station: usize, a: &[f64], m: usize, never: f64, reach: (f64, f64)
             right.push((t, v));
         }
     }
-    // fill each regular branch: (reference, direction, distance to the node next to the
-    // break, how far beyond it the branch goes, whether it is 0 or never, its samples,
-    // whether a sample belongs to it)
-    let sides: [(f64, f64, f64, f64, bool, &mut Vec<(f64, f64)>, bool); 2] = [
-        (tr, -1.0, tr, reach.0, special(x), &mut left, true),
-        (tl, 1.0, 1.0 - tl, reach.1, special(y), &mut right, false),
-    ];
-    for (t_ref, dir, node, beyond, constant, samples, is_left) in sides {
-        if constant {
-            continue;
-        }
+    // fill a regular branch: its reference, direction, distance to the node next to the
+    // break, how far beyond it the branch goes, and which side it is
+    let fill = |samples: &mut Vec<(f64, f64)>, t_ref: f64, dir: f64, node: f64, beyond: f64, is_left: bool| {
         let q = 2f64.powf(0.25);
         for tau in fill_targets(node + beyond.clamp(0.0, FILL_TOP)) {
             // nodes of the branch at node, node + 1, ... count as samples
@@ -348,6 +340,12 @@ pub fn locate(station: usize, a: &[f64], m: usize, never: f64, reach: (f64, f64)
                 }
             }
         }
+    };
+    if !special(x) {
+        fill(&mut left, tr, -1.0, tr, reach.0, true);
+    }
+    if !special(y) {
+        fill(&mut right, tl, 1.0, 1.0 - tl, reach.1, false);
     }
     Break {
         station,
@@ -431,7 +429,7 @@ pub fn override_for(a: &[f64], brk: &[Break], i: usize, base: usize) -> Option<O
     // the nearest break of the stencil, and on which side of it interval i lies
     let (b, dir) = near
         .filter(|&m| m != i)
-        .filter_map(|m| in_interval(m))
+        .filter_map(in_interval)
         .map(|b| {
             let at = b.interval as f64 + 0.5 * (b.t_left + b.t_right);
             let (d, dir) = if b.interval < i {
@@ -491,7 +489,10 @@ mod tests {
             assert!((left.eval(0.2 - 0.3) - (1.0 + 0.3f64.powf(p))).abs() <= 6.8e-4 * 0.3f64.powf(p));
         }
         // one point: a constant; outside the points' range: the nearest end's value
-        assert_eq!(Part::new(0.0, 1.0, &[(0.5, 0.0)]).eval(0.9), 0.0);
+        assert_eq!(
+            Part::new(0.0, 1.0, &[(0.5, 0.25)]).eval(0.9).to_bits(),
+            0.25f64.to_bits()
+        );
     }
 
     #[test]
