@@ -7,9 +7,11 @@
 //! Operating points: chord Reynolds numbers U c0/ν from 1e5 to 1e6 (the paper's regime).
 //! Below it (U c0/ν ≈ 2.6e4) the wing is stalled at α = 0, the derived angles come out
 //! negative and the fast path's α_onset is 0.35° from the direct one. The fast-path
-//! property is asserted for t/c 0.10–0.22 and bump amplitude ≤ 0.05 (the paper's flipper
-//! and around); outside, random search found the documented tolerance exceeded (α_onset by
-//! 0.0137° at t/c 0.264, 28 stations; stall fraction by 1.6e-4 at t/c 0.277, η 0.088):
+//! property is asserted for t/c 0.10–0.22 and bump amplitude ≤ 0.12 (widened from 0.05 on
+//! 2026-12-15: 256 cases pass, on main 187dd2a as on branch fastpath); thicker, random search
+//! found the documented tolerance exceeded (α_onset by 0.0137° at t/c 0.264, 28 stations;
+//! stall fraction by 1.6e-4 at t/c 0.277, η 0.088; and on 2026-12-15 with t/c up to 0.3:
+//! α_onset −0.177° vs −0.166° where the wing is partly stalled at α = 0, U c0/ν 3.9e5):
 //! reported to the lead, seeds in the tests branch's readme note.
 //! Properties, each against an independent reference (not the function under test):
 //! - every output finite, stall fraction in [0, 1];
@@ -130,7 +132,7 @@ proptest! {
 
     #[test]
     fn the_fast_path_agrees_with_the_direct_computation(
-        g in geometry_within(0.1..0.22, 0.0..0.05),
+        g in geometry_within(0.1..0.22, 0.0..0.12),
         points in prop::collection::vec((1e5f64..1e6, -0.6f64..0.6), 6),
     ) {
         let m = build(&g)?;
