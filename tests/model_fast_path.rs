@@ -169,14 +169,16 @@ fn check_split(m: &Model, label: &str, split: f64, low: (f64, f64, f64), high_de
 fn fast_path_matches_direct_rectangular_span_bumps() {
     // issue 8: the tubercled rectangular hydrofoil (λ_b = 0.5 c0, η = 0.06). C_L, stall
     // fraction and C_D meet the issue over the whole range since the branches next to a
-    // break are interpolated in ln of the distance to it (breaks.rs; before: 5.6e-4, 1.9e-3,
-    // 1.7e-5 below 0.25 m/s). Measured (2026-12-15): below 0.25 m/s 1.8e-5, 8.9e-5, 8.4e-7;
-    // from 0.25 m/s 5.8e-6, 2.8e-5, 1.3e-7. The derived angles do NOT yet meet 0.01°: α_onset
-    // 0.030° at 0.061 m/s (the onset level is interpolated across a kink in speed) and
-    // α_CLmax 0.0117° at 2.6 m/s (a near-tie of C_L maxima within 2e-6 over 12.1–12.7°).
-    // Bounded here so a regression shows; reported as open.
+    // break are sampled densely towards it and interpolated in ln of the distance (breaks.rs;
+    // before: 5.6e-4, 1.9e-3, 1.7e-5 below 0.25 m/s). Measured (2026-12-15): below 0.25 m/s
+    // 1.8e-5, 8.9e-5, 8.4e-7; from 0.25 m/s 5.8e-6, 2.8e-5, 1.3e-7 and the derived angles
+    // 1.0e-3° (α_CLmax was 0.0117° off at 2.6 m/s, a near-tie of C_L maxima; see SMOOTH_CL).
+    // NOT meeting the issue: below 0.25 m/s α_onset is 0.030° off at 0.061 m/s (the onset
+    // level, negative there as the wing is partly stalled at α = 0, is interpolated across a
+    // kink in speed; the per-cycle curve's own α_onset agrees to 1e-4°). Bounded here so a
+    // regression shows; reported as open.
     let m = Model::new(&planforms::hydrofoil()).unwrap();
-    check_split(&m, "rectangular, span bumps", 0.25, (1e-4, 0.04, 1e-5), 0.015);
+    check_split(&m, "rectangular, span bumps", 0.25, (1e-4, 0.04, 1e-5), 0.01);
 }
 
 #[test]

@@ -351,9 +351,14 @@ const LINEAR: u32 = 1 << 31;
 const NEAR_BREAK: u16 = 1 << 15;
 /// Largest third difference over a sub-stencil of a candidate's α (rad) and C_L for which
 /// its cubic interpolation is trusted: the cubic then departs from the chord through the
-/// middle nodes by at most ~6 % of these (6e-7 rad, 6e-8).
+/// middle nodes by at most ~6 % of these (6e-7 rad, 6e-7). A candidate whose identity
+/// stands for another point at the far end of its window shows it in α (jumps of 1e-4 rad
+/// and more). SMOOTH_CL was 1e-6: then smooth candidates of a curved C_L(U) (third
+/// difference 4e-6 near maximum lift of the rectangular hydrofoil at 2.6 m/s) went linear,
+/// whose chord error Δ²/8 ≈ 4e-6 exceeded the near-tie of a dozen maxima within 5e-6 and
+/// picked a maximum 0.0117° from the direct one (now 1e-3°).
 const SMOOTH_ANGLE: f64 = 1e-5;
-const SMOOTH_CL: f64 = 1e-6;
+const SMOOTH_CL: f64 = 1e-5;
 
 /// Width of the |α| bins of the per-cycle query, rad (0.25°).
 const BIN_WIDTH: f64 = 0.25 * std::f64::consts::PI / 180.0;
