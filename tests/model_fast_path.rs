@@ -173,10 +173,12 @@ fn fast_path_matches_direct_rectangular_span_bumps() {
     // before: 5.6e-4, 1.9e-3, 1.7e-5 below 0.25 m/s). Measured (2026-12-15): below 0.25 m/s
     // 1.8e-5, 8.9e-5, 8.4e-7; from 0.25 m/s 5.8e-6, 2.8e-5, 1.3e-7 and the derived angles
     // 1.0e-3° (α_CLmax was 0.0117° off at 2.6 m/s, a near-tie of C_L maxima; see SMOOTH_CL).
-    // NOT meeting the issue: below 0.25 m/s α_onset is 0.030° off at 0.061 m/s (the onset
-    // level, negative there as the wing is partly stalled at α = 0, is interpolated across a
-    // kink in speed; the per-cycle curve's own α_onset agrees to 1e-4°). Bounded here so a
-    // regression shows; reported as open.
+    // NOT meeting the issue: below 0.25 m/s α_onset is 0.030° off at 0.061 m/s. There the
+    // wing is partly stalled at α = 0 (α_onset ≈ −0.95°) and α_onset(U) is a sawtooth: it
+    // jumps by 0.025–0.03° each time one of the 70 mm stations leaves the stalled-at-α = 0
+    // state (two jumps within one sub-step of the derived-angle grid at 0.060 m/s), which
+    // no interpolation in speed follows; the table's own sub-node values agree with the
+    // direct ones to 1e-4°. Bounded here so a regression shows; reported as open.
     let m = Model::new(&planforms::hydrofoil()).unwrap();
     check_split(&m, "rectangular, span bumps", 0.25, (1e-4, 0.04, 1e-5), 0.01);
 }
