@@ -81,6 +81,10 @@ pub struct Part {
     dir: f64,
     z: Vec<f64>,
     v: Vec<f64>,
+    /// With four points or more, per stencil start b the values divided by their Lagrange
+    /// denominators, v_i / Π_{k≠i} (z_i − z_k) over the stencil b..b + 4 (no division per
+    /// query: this is on the per-cycle path).
+    scaled: Vec<[f64; 4]>,
 }
 
 impl Part {
@@ -94,11 +98,24 @@ impl Part {
             .collect();
         zv.sort_by(|a, b| a.0.total_cmp(&b.0));
         zv.dedup_by(|a, b| (a.0 - b.0).abs() <= 1e-9);
+        let z: Vec<f64> = zv.iter().map(|p| p.0).collect();
+        let v: Vec<f64> = zv.iter().map(|p| p.1).collect();
+        let scaled = (0..(z.len() + 1).saturating_sub(4))
+            .map(|b| {
+                let mut c = [0.0; 4];
+                for (i, ci) in c.iter_mut().enumerate() {
+                    let den: f64 = (0..4).filter(|&k| k != i).map(|k| z[b + i] - z[b + k]).product();
+                    *ci = v[b + i] / den;
+                }
+                c
+            })
+            .collect();
         Part {
             t_ref,
             dir,
-            z: zv.iter().map(|p| p.0).collect(),
-            v: zv.iter().map(|p| p.1).collect(),
+            z,
+            v,
+            scaled,
         }
     }
 
@@ -116,6 +133,12 @@ impl Part {
     /// The interpolating polynomial of the stencil starting at `base`, at `z`.
     #[inline]
     fn lagrange(&self, base: usize, z: f64) -> f64 {
+        if let Some(c) = self.scaled.get(base) {
+            let zs = &self.z[base..base + 4];
+            let d = [z - zs[0], z - zs[1], z - zs[2], z - zs[3]];
+            let (d01, d23) = (d[0] * d[1], d[2] * d[3]);
+            return c[0] * d[1] * d23 + c[1] * d[0] * d23 + c[2] * d01 * d[3] + c[3] * d01 * d[2];
+        }
         let m = (self.z.len() - base).min(4);
         let (zs, vs) = (&self.z[base..base + m], &self.v[base..base + m]);
         let mut s = 0.0;
