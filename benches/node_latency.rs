@@ -11,12 +11,14 @@
 //! NODE_LATENCY_QUICK=1) shortens every phase (the 60 s 1 kHz load run becomes 5 s).
 //!
 //! Two more modes (issue 9), each instead of the above:
-//! - `-- --rebuild`: prediction latency at rest, then while an rclpy peer
+//! - `-- --rebuild [--nice 10,19]`: prediction latency at rest, then while an rclpy peer
 //!   (tests/peers/rebuild_peer.py, `FLIPPER_LIFT_PEERS`) keeps the node rebuilding an
-//!   accepted but costly geometry (numerics.stations 4000 / 4002 in turn, about 2 s of both
-//!   cores each); p50/p99 of both and the ratio of the p99s (target <= 2).
+//!   accepted but costly geometry (numerics.stations 4000 / 4002 in turn, about 5 CPU s
+//!   each), then at rest again; p50/p99 of each and the ratio of the p99 during rebuilds to
+//!   the mean p99 at rest (target <= 2), for each nice value of the build threads given
+//!   (`FLIPPER_LIFT_BUILD_NICE`; default the node's 10).
 //! - `-- --soak [--minutes N]` (default 10): 1 kHz reliable input (the node with
-//!   `inputs.reliability reliable`) for N minutes; a per-minute table of sent, received,
+//!   `inputs.reliability reliable`, keep-last 1000 on every endpoint) for N minutes; a per-minute table of sent, received,
 //!   lost, p50/p99 latency and the node's VmRSS. Targets: 0 lost, RSS growth < 1 MiB after
 //!   the first minute, p99 stable.
 
@@ -151,6 +153,11 @@ struct Run {
 /// Sends `n` angles at `rate` Hz (after one flow speed; sample i carries i · `step` rad) and
 /// times each prediction.
 fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64) -> Run {
+    measure_depth(node, n, rate, warmup, step, 10)
+}
+
+/// [`measure`] with the angle publisher's keep-last `depth`.
+fn measure_depth(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64, depth: usize) -> Run {
     let ts = topic(node, "/flow_speed", "std_msgs", "Float64", &qos(10));
     let ta = topic(node, "/angle_of_attack", "std_msgs", "Float64", &qos(10));
     let tp = topic(
@@ -161,7 +168,7 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64) ->
         &qos(2000),
     );
     let speed: Publisher<Float64> = node.create_publisher(&ts, Some(qos(10))).expect("pub");
-    let aoa: Publisher<Float64> = node.create_publisher(&ta, Some(qos(10))).expect("pub");
+    let aoa: Publisher<Float64> = node.create_publisher(&ta, Some(qos(depth))).expect("pub");
     let sub: Subscription<LiftPrediction> = node.create_subscription(&tp, Some(qos(2000))).expect("sub");
     // match: publish until a prediction comes back
     let t0 = Instant::now();
@@ -278,6 +285,11 @@ fn report(name: &str, r: &mut Run) -> (f64, f64) {
 
 /// Starts the node on `domain` with `-p` assignments `params`.
 fn start_node(domain: u16, params: &[&str]) -> Proc {
+    start_node_env(domain, params, &[])
+}
+
+/// [`start_node`] with extra environment variables.
+fn start_node_env(domain: u16, params: &[&str], env: &[(&str, String)]) -> Proc {
     let mut args = vec!["node", "--ros-args"];
     for p in params {
         args.extend(["-p", p]);
@@ -287,6 +299,7 @@ fn start_node(domain: u16, params: &[&str]) -> Proc {
             .args(&args)
             .env("ROS_DOMAIN_ID", domain.to_string())
             .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .envs(env.iter().map(|(k, v)| (k, v)))
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
@@ -294,60 +307,84 @@ fn start_node(domain: u16, params: &[&str]) -> Proc {
     )
 }
 
-/// `--rebuild`: p99 at rest against p99 while the node keeps rebuilding.
-fn rebuild_mode(n_lat: usize, lat_rate: f64) {
+/// `--rebuild`: p99 at rest (before and after) against p99 while the node keeps rebuilding,
+/// with the node's build threads at each nice value of `nices`
+/// (`FLIPPER_LIFT_BUILD_NICE`; the node's own default is 10).
+fn rebuild_mode(n_lat: usize, lat_rate: f64, nices: &[i32]) {
     let (a, b) = ("4000", "4002");
-    let d = 154;
-    let _n = start_node(d, &["inputs.timeout:=100.0"]);
-    let mut peer = make_node(d, "bench_peer_rebuild");
-    let mut rest = measure(&mut peer, n_lat, lat_rate, Duration::from_millis(500), AOA_STEP);
-    let (_, rest_p99) = report("at rest", &mut rest);
-    let mut py = common::python();
-    let mut child = py
-        .arg(common::peer_script("rebuild_peer.py"))
-        .args(["/flipper_lift", a, b])
-        .env("ROS_DOMAIN_ID", d.to_string())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start tests/peers/rebuild_peer.py");
-    let stdout = child.stdout.take().expect("peer stdout");
-    let lines = std::thread::spawn(move || {
-        use std::io::BufRead;
-        std::io::BufReader::new(stdout)
-            .lines()
-            .map_while(Result::ok)
-            .collect::<Vec<String>>()
-    });
-    // the first build takes a moment to start: measure once it runs
-    std::thread::sleep(Duration::from_secs(5));
-    let mut during = measure(&mut peer, n_lat, lat_rate, Duration::ZERO, AOA_STEP);
-    let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
-    let _ = child.wait();
-    let (_, during_p99) = report("during rebuilds", &mut during);
-    let lines = lines.join().unwrap_or_default();
-    let sets: Vec<serde_json::Value> = lines
-        .iter()
-        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
-        .filter(|v| v["kind"] == "set")
-        .collect();
-    let ok = sets.iter().filter(|v| v["ok"] == true).count();
-    let secs: Vec<f64> = sets.iter().filter_map(|v| v["seconds"].as_f64()).collect();
-    println!(
-        "rebuilds (numerics.stations {a} / {b}) answered during the run: {} ({ok} accepted), {:.2} s each on average",
-        sets.len(),
-        secs.iter().sum::<f64>() / secs.len().max(1) as f64
-    );
-    println!(
-        "p99 during rebuilds / p99 at rest = {:.2} (target <= 2)",
-        during_p99 / rest_p99
-    );
+    for (i, nice) in nices.iter().enumerate() {
+        let d = 160 + i as u16;
+        let _n = start_node_env(
+            d,
+            &["inputs.timeout:=100.0"],
+            &[("FLIPPER_LIFT_BUILD_NICE", nice.to_string())],
+        );
+        let mut peer = make_node(d, &format!("bench_peer_rebuild_{i}"));
+        let mut rest = measure(&mut peer, n_lat, lat_rate, Duration::from_millis(500), AOA_STEP);
+        let (_, rest_p99) = report(&format!("nice {nice}: at rest"), &mut rest);
+        let mut py = common::python();
+        let mut child = py
+            .arg(common::peer_script("rebuild_peer.py"))
+            .args(["/flipper_lift", a, b])
+            .env("ROS_DOMAIN_ID", d.to_string())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start tests/peers/rebuild_peer.py");
+        let stdout = child.stdout.take().expect("peer stdout");
+        let lines = std::thread::spawn(move || {
+            use std::io::BufRead;
+            std::io::BufReader::new(stdout)
+                .lines()
+                .map_while(Result::ok)
+                .collect::<Vec<String>>()
+        });
+        // the first build takes a moment to start: measure once it runs
+        std::thread::sleep(Duration::from_secs(5));
+        let mut during = measure(&mut peer, n_lat, lat_rate, Duration::ZERO, AOA_STEP);
+        let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
+        let _ = child.wait();
+        let (_, during_p99) = report(&format!("nice {nice}: during rebuilds"), &mut during);
+        let lines = lines.join().unwrap_or_default();
+        let sets: Vec<serde_json::Value> = lines
+            .iter()
+            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            .filter(|v| v["kind"] == "set")
+            .collect();
+        let ok = sets.iter().filter(|v| v["ok"] == true).count();
+        let secs: Vec<f64> = sets.iter().filter_map(|v| v["seconds"].as_f64()).collect();
+        // the build in flight when the peer stopped finishes first: then at rest again
+        std::thread::sleep(Duration::from_secs(15));
+        let mut after = measure(&mut peer, n_lat, lat_rate, Duration::ZERO, AOA_STEP);
+        let (_, after_p99) = report(&format!("nice {nice}: at rest again"), &mut after);
+        println!(
+            "nice {nice}: rebuilds (numerics.stations {a} / {b}) answered during the run: {} ({ok} accepted), {:.2} s each",
+            sets.len(),
+            secs.iter().sum::<f64>() / secs.len().max(1) as f64
+        );
+        println!(
+            "nice {nice}: p99 during rebuilds / mean p99 at rest = {:.2} (target <= 2); the two rest runs differ by {:.2}x",
+            during_p99 / (0.5 * (rest_p99 + after_p99)),
+            rest_p99.max(after_p99) / rest_p99.min(after_p99)
+        );
+    }
 }
 
 /// `--soak`: 1 kHz reliable for `minutes`, a per-minute table.
 fn soak_mode(minutes: usize) {
     let d = 155;
-    let n = start_node(d, &["inputs.timeout:=3600.0", "inputs.reliability:=reliable"]);
+    // keep-last 1000 on both ends of both topics: reliable keep-last drops what a stall of
+    // more than depth samples overwrites (a first run with depth 10 lost 132 of 600 000 in
+    // stalls of 100-270 ms under load 10); 1000 covers 1 s at 1 kHz
+    let n = start_node(
+        d,
+        &[
+            "inputs.timeout:=3600.0",
+            "inputs.reliability:=reliable",
+            "inputs.depth:=1000",
+            "output.depth:=1000",
+        ],
+    );
     let pid = n.0.id();
     let mut peer = make_node(d, "bench_peer_soak");
     let stop = Arc::new(AtomicBool::new(false));
@@ -421,7 +458,14 @@ fn main() {
     let lat_rate = 200.0;
     if args.iter().any(|a| a == "--rebuild") {
         println!("node_latency --rebuild: {n_lat} samples at {lat_rate} Hz at rest, then during rebuilds");
-        rebuild_mode(n_lat, lat_rate);
+        // `--nice 10,19`: the build threads' nice values to compare (default: the node's 10)
+        let nices: Vec<i32> = args
+            .iter()
+            .position(|a| a == "--nice")
+            .and_then(|i| args.get(i + 1))
+            .map(|v| v.split(',').filter_map(|x| x.parse().ok()).collect())
+            .unwrap_or_else(|| vec![10]);
+        rebuild_mode(n_lat, lat_rate, &nices);
         return;
     }
     if args.iter().any(|a| a == "--soak") {

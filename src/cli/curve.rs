@@ -98,7 +98,7 @@ pub fn parse_angles_deg(text: &str) -> Result<Vec<f64>> {
         text.split(',').map(num).collect::<Result<_>>()?
     };
     if v.is_empty() {
-        return Err(arg(format!("--alpha-deg: no angles")));
+        return Err(arg("--alpha-deg: no angles"));
     }
     if let Some(bad) = v.iter().find(|a| a.abs() >= 90.0) {
         return Err(arg(format!("--alpha-deg: {bad} deg is outside (-90, 90)")));

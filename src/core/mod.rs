@@ -12,3 +12,14 @@ pub mod diagnostics;
 pub mod inputs;
 pub mod machine;
 pub mod outputs;
+
+/// The nice value of the node's model-build threads (the model's workers inherit it): 10,
+/// below the prediction path, which runs at the process's own; or `FLIPPER_LIFT_BUILD_NICE`
+/// (0..=19), for `benches/node_latency.rs --rebuild`, which compares values.
+pub fn build_nice() -> i32 {
+    std::env::var("FLIPPER_LIFT_BUILD_NICE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|n| (0..=19).contains(n))
+        .unwrap_or(10)
+}

@@ -165,7 +165,11 @@ fn spawn_build(req: crate::core::machine::BuildRequest, tx: tokio::sync::mpsc::U
     let spawned = std::thread::Builder::new().name("model-build".into()).spawn(move || {
         // SAFETY: setpriority on this thread's own id; no memory is touched.
         unsafe {
-            libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, 10);
+            libc::setpriority(
+                libc::PRIO_PROCESS,
+                libc::gettid() as libc::id_t,
+                crate::core::build_nice(),
+            );
         }
         let _ = tx.send(req.run());
     });

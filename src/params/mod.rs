@@ -180,13 +180,10 @@ pub enum ParamError {
     File(String),
     #[error("{0}")]
     Invalid(String),
-    /// An error with where it came from (a file, `-p ...`, `--set ...`).
-    #[error("{context}: {source}")]
-    Context {
-        context: String,
-        #[source]
-        source: Box<ParamError>,
-    },
+    /// An error with where it came from (a file, `-p ...`, `--set ...`). The cause is part
+    /// of the message and not a `source`, so that `{:#}` (anyhow's chain) prints it once.
+    #[error("{context}: {cause}")]
+    Context { context: String, cause: Box<ParamError> },
 }
 
 impl ParamError {
@@ -194,7 +191,7 @@ impl ParamError {
     pub fn context(self, context: impl Into<String>) -> ParamError {
         ParamError::Context {
             context: context.into(),
-            source: Box::new(self),
+            cause: Box::new(self),
         }
     }
 }

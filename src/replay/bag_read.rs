@@ -245,7 +245,7 @@ impl BagReader {
     pub fn open(input: &Path, wanted: &[&str], sort_in_memory: &[usize]) -> Result<BagReader, ReplayError> {
         let meta = std::fs::metadata(input).map_err(|e| ReplayError::Io {
             path: input.to_path_buf(),
-            source: e,
+            err: e,
         })?;
         let mut meta_topics = HashMap::new();
         let files = if meta.is_dir() {
@@ -395,13 +395,13 @@ fn bag_files(dir: &Path) -> Result<(Vec<PathBuf>, HashMap<String, MetaTopic>), R
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             let rd = std::fs::read_dir(dir).map_err(|e| ReplayError::Io {
                 path: dir.to_path_buf(),
-                source: e,
+                err: e,
             })?;
             let mut files = Vec::new();
             for entry in rd {
                 let entry = entry.map_err(|e| ReplayError::Io {
                     path: dir.to_path_buf(),
-                    source: e,
+                    err: e,
                 })?;
                 let p = entry.path();
                 if p.is_file() && storage_of(&p).is_some() {
@@ -419,7 +419,7 @@ fn bag_files(dir: &Path) -> Result<(Vec<PathBuf>, HashMap<String, MetaTopic>), R
         }
         Err(e) => Err(ReplayError::Io {
             path: meta_path,
-            source: e,
+            err: e,
         }),
     }
 }
@@ -688,7 +688,7 @@ impl McapStream {
         use mcap::sans_io::linear_reader::{LinearReader, LinearReaderOptions};
         let io = |e| ReplayError::Io {
             path: path.to_path_buf(),
-            source: e,
+            err: e,
         };
         let file = File::open(path).map_err(io)?;
         let len = file.metadata().map_err(io)?.len();
@@ -746,7 +746,7 @@ impl McapStream {
         let path = self.path.clone();
         let merr = |e: mcap::McapError| ReplayError::Mcap {
             path: path.clone(),
-            source: e,
+            err: e,
         };
         while let Some(event) = self.reader.next_event() {
             match event.map_err(merr)? {
@@ -761,7 +761,7 @@ impl McapStream {
                             Err(e) => {
                                 return Err(ReplayError::Io {
                                     path: self.path.clone(),
-                                    source: e,
+                                    err: e,
                                 })
                             }
                         }
@@ -901,7 +901,7 @@ fn open_db3(
     use rusqlite::{Connection, OpenFlags};
     let serr = |e: rusqlite::Error| ReplayError::Sqlite {
         path: path.to_path_buf(),
-        source: e,
+        err: e,
     };
     if !path.is_file() {
         return Err(ReplayError::input(path, "no such file"));
@@ -1016,7 +1016,7 @@ fn db3_messages(
 ) -> Result<(), ReplayError> {
     let serr = |e: rusqlite::Error| ReplayError::Sqlite {
         path: path.to_path_buf(),
-        source: e,
+        err: e,
     };
     if topic_ids.is_empty() {
         return Ok(());

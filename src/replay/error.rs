@@ -3,17 +3,18 @@
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-/// Why a replay could not read its input or write its output.
+/// Why a replay could not read its input or write its output. Causes (`err`) are part of the
+/// messages and not `source`s, so that `main`'s `{:#}` prints each once.
 #[derive(Debug, Error)]
 pub enum ReplayError {
     #[error("{}: {problem}", path.display())]
     Input { path: PathBuf, problem: String },
-    #[error("{}: cannot read: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
-    #[error("{}: not a readable MCAP file (corrupt or truncated?): {source}", path.display())]
-    Mcap { path: PathBuf, source: mcap::McapError },
-    #[error("{}: not a readable rosbag2 SQLite file (corrupt or truncated?): {source}", path.display())]
-    Sqlite { path: PathBuf, source: rusqlite::Error },
+    #[error("{}: cannot read: {err}", path.display())]
+    Io { path: PathBuf, err: std::io::Error },
+    #[error("{}: not a readable MCAP file (corrupt or truncated?): {err}", path.display())]
+    Mcap { path: PathBuf, err: mcap::McapError },
+    #[error("{}: not a readable rosbag2 SQLite file (corrupt or truncated?): {err}", path.display())]
+    Sqlite { path: PathBuf, err: rusqlite::Error },
     #[error("topic '{topic}' is not in {}; topics present: {present}", path.display())]
     MissingTopic {
         topic: String,
