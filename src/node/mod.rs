@@ -169,7 +169,11 @@ fn spawn_build(req: BuildRequest, cache: Option<TableCache>, tx: tokio::sync::mp
     let spawned = std::thread::Builder::new().name("model-build".into()).spawn(move || {
         // SAFETY: setpriority on this thread's own id; no memory is touched.
         unsafe {
-            libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, 10);
+            libc::setpriority(
+                libc::PRIO_PROCESS,
+                libc::gettid() as libc::id_t,
+                crate::core::build_nice(),
+            );
         }
         let mut warnings = Vec::new();
         let built = req.run_with(|p| {
