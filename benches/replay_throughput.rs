@@ -10,9 +10,11 @@
 //! - `cruise`: the same, but the speed changes only every 100th sample (rudder work).
 //!
 //! The replay runs in on_input mode, so every message after the first yields a
-//! prediction. Each case alternates replay and rosbags `REPLAY_BENCH_ROUNDS` times (default
-//! 3) and reports medians; the replay's own split (model build / reading, replay and
-//! writing) comes from its summary. Targets (issue 11): the whole replay ≥ 5× faster than
+//! prediction. Each case first replays once cold (the model cache, here under
+//! `target/bench-replay/xdg-cache`, emptied: the speed table is built), then alternates a
+//! warm replay (table from the cache) and rosbags `REPLAY_BENCH_ROUNDS` times (default 3)
+//! and reports medians; the replay's own split (model build / reading, replay and writing)
+//! comes from its summary. Targets (issue 11): the whole replay ≥ 5× faster than
 //! the read alone, and ≥ 2 M input messages/s on `cruise`.
 //!
 //! Environment: `REPLAY_BENCH_SAMPLES` (per topic, default 500000),
@@ -47,9 +49,12 @@ fn main() {
         let bag = dir.join(format!("{name}_{messages}"));
         ensure_bag(&bag, samples, messages, hold);
         let out = dir.join(format!("{name}_{messages}_lift"));
+        let cache = dir.join("xdg-cache");
+        let _ = std::fs::remove_dir_all(&cache);
+        let (cold_whole, cold_build, _) = replay(&bag, &out, &threads, &cache);
         let (mut whole, mut build, mut rest, mut read) = (vec![], vec![], vec![], vec![]);
         for _ in 0..rounds {
-            let (w, b, r) = replay(&bag, &out, &threads);
+            let (w, b, r) = replay(&bag, &out, &threads, &cache);
             whole.push(w);
             build.push(b);
             rest.push(r);
@@ -61,8 +66,9 @@ fn main() {
             format!("{lo:.3}..{hi:.3}")
         };
         println!("{name} (speed changes every {hold} sample(s)):");
+        println!("  cold (no cached table): whole process {cold_whole:.3} s, of which model build {cold_build:.3} s");
         println!(
-            "  flipper_lift replay, whole process:      {w:7.3} s ({} s)  {:>10.0} input messages/s",
+            "  flipper_lift replay, warm, whole process: {w:7.3} s ({} s)  {:>10.0} input messages/s",
             spread(&whole),
             messages as f64 / w
         );
@@ -85,11 +91,13 @@ fn main() {
     }
 }
 
-/// One whole replay (release binary, process start and model build included): wall s, and
+/// One whole replay (release binary, process start and model build or cache read
+/// included), its model cache under `cache`: wall s, and
 /// the model build and the rest as the replay's summary gives them.
-fn replay(bag: &Path, out: &Path, threads: &str) -> (f64, f64, f64) {
+fn replay(bag: &Path, out: &Path, threads: &str, cache: &Path) -> (f64, f64, f64) {
     let t = Instant::now();
     let r = Command::new(common::bin())
+        .env("XDG_CACHE_HOME", cache)
         .arg("replay")
         .arg(bag)
         .arg("-o")

@@ -172,6 +172,7 @@ fn in_mount_namespace(script: &str, dir: &Path, bag: &Path) -> (String, bool) {
         .arg(dir)
         .arg(bin())
         .arg(bag)
+        .env("XDG_CACHE_HOME", test_cache_home())
         .output()
         .expect("unshare");
     let err = String::from_utf8_lossy(&r.stderr).to_string();
@@ -268,6 +269,7 @@ fn an_interrupted_replay_leaves_nothing_that_looks_finished() {
         .arg("-o")
         .arg(&out)
         .env("FLIPPER_LIFT_TEST_STOP_AFTER", "1000")
+        .env("XDG_CACHE_HOME", test_cache_home())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();

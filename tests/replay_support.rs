@@ -135,6 +135,8 @@ pub fn replay(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(bin())
         .arg("replay")
         .args(args)
+        // the model cache under target/, never the user's home
+        .env("XDG_CACHE_HOME", test_cache_home())
         .output()
         .expect("run flipper_lift replay")
 }

@@ -6,8 +6,8 @@
 //! the whole lift curve at one speed.
 
 pub mod breaks;
-pub mod cost;
 pub mod cache;
+pub mod cost;
 pub mod error;
 pub mod joukowski;
 pub mod lift;

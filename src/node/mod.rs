@@ -17,9 +17,9 @@ pub mod services;
 /// The diagnostics status, now in [`crate::core::diagnostics`].
 pub use crate::core::diagnostics;
 
+use crate::cache::{self, TableCache};
 use crate::core::machine::{Action, Answer, BuildRequest, Built, Event, KinSample, Level, NodeCore};
 use crate::cycle::Input;
-use crate::cache::{self, TableCache};
 use crate::msgs::{
     Clock as ClockMsg, Float64, JointState, LiftCurve, LiftPrediction, TwistStamped, Vector3Stamped, WrenchStamped,
 };

@@ -233,8 +233,14 @@ pub fn replay(args: &ReplayArgs) -> Result<summary::Summary, ReplayError> {
         crate::cli::load_config_noting(args.params.as_deref(), &args.set)?
     };
     let (mp, cycle_config) = (loaded.config.model, loaded.config.cycle);
+    // the node's speed-table cache (model_cache.*): a cached table evaluates bit for bit as
+    // a fresh one (tests/model_cache.rs), so the output does not depend on it
+    let cache = loaded.config.model_cache.cache();
     // built by the first pass once the input topics are checked
-    let mut model = None;
+    let mut model = ModelSlot {
+        cache: cache.as_ref(),
+        model: None,
+    };
     // MCAP files found out of log-time order within the file are read whole and sorted, in
     // a second attempt (the first one's output is removed)
     let mut sort_in_memory = Vec::new();
@@ -260,11 +266,17 @@ pub fn replay(args: &ReplayArgs) -> Result<summary::Summary, ReplayError> {
     }
 }
 
+/// The replay's model, built (or read from the cache) once by the first pass.
+struct ModelSlot<'c> {
+    cache: Option<&'c crate::cache::TableCache>,
+    model: Option<Model>,
+}
+
 /// One pass over the input: the whole output written but not yet finished (renamed).
 fn replay_pass(
     args: &ReplayArgs,
     output: &Path,
-    (params, model): (&crate::model::ModelParams, &mut Option<Model>),
+    (params, slot): (&crate::model::ModelParams, &mut ModelSlot<'_>),
     cycle_config: &CycleConfig,
     sort_in_memory: &[usize],
 ) -> Result<(summary::Summary, BagWriter, Option<summary::CsvWriter>), ReplayError> {
@@ -274,9 +286,17 @@ fn replay_pass(
     let aoa = check_input_topic(&bag, &args.aoa_topic)?;
     let open_s = t_open.elapsed();
     let t_model = std::time::Instant::now();
-    let model: &Model = match model {
+    let model: &Model = match &mut slot.model {
         Some(m) => m,
-        None => model.insert(Model::new(params).map_err(ReplayError::Build)?),
+        m @ None => {
+            let (built, report) = crate::cache::build(slot.cache, params).map_err(ReplayError::Build)?;
+            if !args.quiet {
+                for w in report.iter().flat_map(|r| r.warnings()) {
+                    eprintln!("flipper_lift: warning: {w}");
+                }
+            }
+            m.insert(built)
+        }
     };
     let model_s = t_model.elapsed();
 
