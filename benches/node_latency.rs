@@ -9,6 +9,20 @@
 //!     ip route add 224.0.0.0/4 dev lo; cargo bench --offline --bench node_latency'
 //! Build first outside the namespace (`cargo bench --no-run`). `-- --quick` (or
 //! NODE_LATENCY_QUICK=1) shortens every phase (the 60 s 1 kHz load run becomes 5 s).
+//! The latency part alternates relay and node ALTERNATIONS (5) times and states the
+//! relay-to-relay spread beside the node/relay ratios of the runs' medians.
+//!
+//! Two more modes (issue 9), each instead of the above:
+//! - `-- --rebuild [--nice 10,19]`: prediction latency at rest, then while an rclpy peer
+//!   (tests/peers/rebuild_peer.py, `FLIPPER_LIFT_PEERS`) keeps the node rebuilding an
+//!   accepted but costly geometry (numerics.stations 4000 / 4002 in turn, about 5 CPU s
+//!   each), then at rest again; p50/p99 of each and the ratio of the p99 during rebuilds to
+//!   the mean p99 at rest (target <= 2), for each nice value of the build threads given
+//!   (`FLIPPER_LIFT_BUILD_NICE`; default the node's 10).
+//! - `-- --soak [--minutes N]` (default 10): 1 kHz reliable input (the node with
+//!   `inputs.reliability reliable`, keep-last 1000 on every endpoint) for N minutes; a per-minute table of sent, received,
+//!   lost, p50/p99 latency and the node's VmRSS. Targets: 0 lost, RSS growth < 1 MiB after
+//!   the first minute, p99 stable.
 
 use flipper_lift::msgs::{Float64, LiftPrediction};
 use futures::StreamExt;
@@ -21,7 +35,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+/// Relay/node pairs of the latency part, interleaved.
+const ALTERNATIONS: usize = 5;
+
 const AOA_STEP: f64 = 1e-6; // sample i carries angle i * 1e-6 rad (< 0.1 rad for 60000 samples)
+/// The soak's step: 1e-7 rad, so that 10 minutes at 1 kHz stay below 0.06 rad.
+const SOAK_STEP: f64 = 1e-7;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 fn isolated() -> bool {
     let text = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
@@ -129,10 +151,20 @@ struct Run {
     latencies: Vec<f64>,
     sent: usize,
     received: usize,
+    /// The latency of sample i, if its prediction came back.
+    by_index: Vec<Option<f64>>,
+    /// When sample 0 was due.
+    started: Instant,
 }
 
-/// Sends `n` angles at `rate` Hz (after one flow speed) and times each prediction.
-fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
+/// Sends `n` angles at `rate` Hz (after one flow speed; sample i carries i · `step` rad) and
+/// times each prediction.
+fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64) -> Run {
+    measure_depth(node, n, rate, warmup, step, 10)
+}
+
+/// [`measure`] with the angle publisher's keep-last `depth`.
+fn measure_depth(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64, depth: usize) -> Run {
     let ts = topic(node, "/flow_speed", "std_msgs", "Float64", &qos(10));
     let ta = topic(node, "/angle_of_attack", "std_msgs", "Float64", &qos(10));
     let tp = topic(
@@ -143,7 +175,7 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
         &qos(2000),
     );
     let speed: Publisher<Float64> = node.create_publisher(&ts, Some(qos(10))).expect("pub");
-    let aoa: Publisher<Float64> = node.create_publisher(&ta, Some(qos(10))).expect("pub");
+    let aoa: Publisher<Float64> = node.create_publisher(&ta, Some(qos(depth))).expect("pub");
     let sub: Subscription<LiftPrediction> = node.create_subscription(&tp, Some(qos(2000))).expect("sub");
     // match: publish until a prediction comes back
     let t0 = Instant::now();
@@ -167,12 +199,13 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
         .enable_all()
         .build()
         .expect("runtime");
+    let started = Instant::now();
     let sender = {
         let sent_at = sent_at.clone();
         let done = done.clone();
         std::thread::spawn(move || {
             let period = Duration::from_secs_f64(1.0 / rate);
-            let start = Instant::now();
+            let start = started;
             for i in 0..n {
                 let due = start + period * i as u32;
                 let now = Instant::now();
@@ -183,16 +216,14 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
                 if let Ok(mut v) = sent_at.lock() {
                     v[i] = Some(t);
                 }
-                let _ = aoa.publish(Float64 {
-                    data: i as f64 * AOA_STEP,
-                });
+                let _ = aoa.publish(Float64 { data: i as f64 * step });
             }
             done.store(true, Ordering::SeqCst);
             drop(speed);
         })
     };
     let mut lat = Vec::with_capacity(n);
-    let mut seen = vec![false; n];
+    let mut by_index = vec![None; n];
     rt.block_on(async {
         let s = sub.async_stream();
         futures::pin_mut!(s);
@@ -201,11 +232,12 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
             match tokio::time::timeout(Duration::from_millis(200), s.next()).await {
                 Ok(Some(Ok((p, _)))) => {
                     let t = Instant::now();
-                    let i = (p.angle_of_attack / AOA_STEP).round() as usize;
-                    if i < n && !seen[i] {
+                    let i = (p.angle_of_attack / step).round() as usize;
+                    if i < n && by_index[i].is_none() {
                         if let Some(t_sent) = sent_at.lock().ok().and_then(|v| v[i]) {
-                            seen[i] = true;
-                            lat.push((t - t_sent).as_secs_f64());
+                            let l = (t - t_sent).as_secs_f64();
+                            by_index[i] = Some(l);
+                            lat.push(l);
                         }
                     }
                     if lat.len() == n {
@@ -228,6 +260,8 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration) -> Run {
         received: lat.len(),
         latencies: lat,
         sent: n,
+        by_index,
+        started,
     }
 }
 
@@ -239,7 +273,8 @@ fn pct(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
-fn report(name: &str, r: &mut Run) -> f64 {
+/// Prints one line for the run; returns its (p50, p99), s.
+fn report(name: &str, r: &mut Run) -> (f64, f64) {
     let p50 = pct(&mut r.latencies, 0.5);
     let p99 = pct(&mut r.latencies, 0.99);
     let max = pct(&mut r.latencies, 1.0);
@@ -252,7 +287,167 @@ fn report(name: &str, r: &mut Run) -> f64 {
         p99 * 1e6,
         max * 1e6
     );
-    p50
+    (p50, p99)
+}
+
+/// Starts the node on `domain` with `-p` assignments `params`.
+fn start_node(domain: u16, params: &[&str]) -> Proc {
+    start_node_env(domain, params, &[])
+}
+
+/// [`start_node`] with extra environment variables.
+fn start_node_env(domain: u16, params: &[&str], env: &[(&str, String)]) -> Proc {
+    let mut args = vec!["node", "--ros-args"];
+    for p in params {
+        args.extend(["-p", p]);
+    }
+    Proc(
+        Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
+            .args(&args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            // the model cache in the build tree, never the user's home
+            .env(
+                "XDG_CACHE_HOME",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/target/test-tmp/xdg-cache"),
+            )
+            .envs(env.iter().map(|(k, v)| (k, v)))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start the node"),
+    )
+}
+
+/// `--rebuild`: p99 at rest (before and after) against p99 while the node keeps rebuilding,
+/// with the node's build threads at each nice value of `nices`
+/// (`FLIPPER_LIFT_BUILD_NICE`; the node's own default is 10).
+fn rebuild_mode(n_lat: usize, lat_rate: f64, nices: &[i32]) {
+    let (a, b) = ("4000", "4002");
+    for (i, nice) in nices.iter().enumerate() {
+        let d = 160 + i as u16;
+        let _n = start_node_env(
+            d,
+            &["inputs.timeout:=100.0"],
+            &[("FLIPPER_LIFT_BUILD_NICE", nice.to_string())],
+        );
+        let mut peer = make_node(d, &format!("bench_peer_rebuild_{i}"));
+        let mut rest = measure(&mut peer, n_lat, lat_rate, Duration::from_millis(500), AOA_STEP);
+        let (_, rest_p99) = report(&format!("nice {nice}: at rest"), &mut rest);
+        let mut py = common::python();
+        let mut child = py
+            .arg(common::peer_script("rebuild_peer.py"))
+            .args(["/flipper_lift", a, b])
+            .env("ROS_DOMAIN_ID", d.to_string())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start tests/peers/rebuild_peer.py");
+        let stdout = child.stdout.take().expect("peer stdout");
+        let lines = std::thread::spawn(move || {
+            use std::io::BufRead;
+            std::io::BufReader::new(stdout)
+                .lines()
+                .map_while(Result::ok)
+                .collect::<Vec<String>>()
+        });
+        // the first build takes a moment to start: measure once it runs
+        std::thread::sleep(Duration::from_secs(5));
+        let mut during = measure(&mut peer, n_lat, lat_rate, Duration::ZERO, AOA_STEP);
+        let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
+        let _ = child.wait();
+        let (_, during_p99) = report(&format!("nice {nice}: during rebuilds"), &mut during);
+        let lines = lines.join().unwrap_or_default();
+        let sets: Vec<serde_json::Value> = lines
+            .iter()
+            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            .filter(|v| v["kind"] == "set")
+            .collect();
+        let ok = sets.iter().filter(|v| v["ok"] == true).count();
+        let secs: Vec<f64> = sets.iter().filter_map(|v| v["seconds"].as_f64()).collect();
+        // the build in flight when the peer stopped finishes first: then at rest again
+        std::thread::sleep(Duration::from_secs(15));
+        let mut after = measure(&mut peer, n_lat, lat_rate, Duration::ZERO, AOA_STEP);
+        let (_, after_p99) = report(&format!("nice {nice}: at rest again"), &mut after);
+        println!(
+            "nice {nice}: rebuilds (numerics.stations {a} / {b}) answered during the run: {} ({ok} accepted), {:.2} s each",
+            sets.len(),
+            secs.iter().sum::<f64>() / secs.len().max(1) as f64
+        );
+        println!(
+            "nice {nice}: p99 during rebuilds / mean p99 at rest = {:.2} (target <= 2); the two rest runs differ by {:.2}x",
+            during_p99 / (0.5 * (rest_p99 + after_p99)),
+            rest_p99.max(after_p99) / rest_p99.min(after_p99)
+        );
+    }
+}
+
+/// `--soak`: 1 kHz reliable for `minutes`, a per-minute table.
+fn soak_mode(minutes: usize) {
+    let d = 155;
+    // keep-last 1000 on both ends of both topics: reliable keep-last drops what a stall of
+    // more than depth samples overwrites (a first run with depth 10 lost 132 of 600 000 in
+    // stalls of 100-270 ms under load 10); 1000 covers 1 s at 1 kHz
+    let n = start_node(
+        d,
+        &[
+            "inputs.timeout:=3600.0",
+            "inputs.reliability:=reliable",
+            "inputs.depth:=1000",
+            "output.depth:=1000",
+        ],
+    );
+    let pid = n.0.id();
+    let mut peer = make_node(d, "bench_peer_soak");
+    let stop = Arc::new(AtomicBool::new(false));
+    let sampler = {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            while !stop.load(Ordering::SeqCst) {
+                v.push((Instant::now(), rss_kib(pid).0));
+                std::thread::sleep(Duration::from_millis(500));
+            }
+            v
+        })
+    };
+    let per_min = 60_000;
+    let r = measure(
+        &mut peer,
+        per_min * minutes,
+        1000.0,
+        Duration::from_millis(500),
+        SOAK_STEP,
+    );
+    stop.store(true, Ordering::SeqCst);
+    let rss = sampler.join().unwrap_or_default();
+    println!("| minute | sent | received | lost | p50 us | p99 us | max us | node VmRSS MiB |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut rss_by_min = Vec::new();
+    for m in 0..minutes {
+        let w = &r.by_index[m * per_min..(m + 1) * per_min];
+        let mut l: Vec<f64> = w.iter().flatten().copied().collect();
+        let end = r.started + Duration::from_secs(60 * (m as u64 + 1));
+        let kib = rss.iter().rev().find(|(t, _)| *t <= end).map_or(0, |x| x.1);
+        rss_by_min.push(kib);
+        println!(
+            "| {} | {per_min} | {} | {} | {:.0} | {:.0} | {:.0} | {:.2} |",
+            m + 1,
+            l.len(),
+            per_min - l.len(),
+            pct(&mut l, 0.5) * 1e6,
+            pct(&mut l, 0.99) * 1e6,
+            pct(&mut l, 1.0) * 1e6,
+            kib as f64 / 1024.0
+        );
+    }
+    let lost = r.sent - r.received;
+    let growth = rss_by_min.last().copied().unwrap_or(0) as f64 - rss_by_min.first().copied().unwrap_or(0) as f64;
+    println!(
+        "soak: {minutes} min, {} sent, {lost} lost (target 0); RSS growth after the first minute {:.3} MiB (target < 1 MiB)",
+        r.sent,
+        growth / 1024.0
+    );
 }
 
 fn main() {
@@ -273,25 +468,35 @@ fn main() {
     let quick = args.iter().any(|a| a == "--quick") || std::env::var("NODE_LATENCY_QUICK").is_ok_and(|v| v == "1");
     let (n_lat, load_secs) = if quick { (500, 5) } else { (3000, 60) };
     let lat_rate = 200.0;
-    let bin = env!("CARGO_BIN_EXE_flipper_lift");
+    if args.iter().any(|a| a == "--rebuild") {
+        println!("node_latency --rebuild: {n_lat} samples at {lat_rate} Hz at rest, then during rebuilds");
+        // `--nice 10,19`: the build threads' nice values to compare (default: the node's 10)
+        let nices: Vec<i32> = args
+            .iter()
+            .position(|a| a == "--nice")
+            .and_then(|i| args.get(i + 1))
+            .map(|v| v.split(',').filter_map(|x| x.parse().ok()).collect())
+            .unwrap_or_else(|| vec![10]);
+        rebuild_mode(n_lat, lat_rate, &nices);
+        return;
+    }
+    if args.iter().any(|a| a == "--soak") {
+        let minutes = args
+            .iter()
+            .position(|a| a == "--minutes")
+            .and_then(|i| args.get(i + 1))
+            .and_then(|m| m.parse().ok())
+            .unwrap_or(10);
+        println!("node_latency --soak: 1 kHz reliable input for {minutes} min");
+        soak_mode(minutes);
+        return;
+    }
     let me = std::env::current_exe().expect("own path");
     println!(
         "node_latency: {} mode; latency runs {n_lat} samples at {lat_rate} Hz; load run 1 kHz for {load_secs} s",
         if quick { "quick" } else { "full" }
     );
 
-    let start_node = |domain: u16| {
-        Proc(
-            Command::new(bin)
-                .args(["node", "--ros-args", "-p", "inputs.timeout:=100.0"])
-                .env("ROS_DOMAIN_ID", domain.to_string())
-                .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .spawn()
-                .expect("start the node"),
-        )
-    };
     let start_relay = |domain: u16| {
         Proc(
             Command::new(&me)
@@ -303,43 +508,62 @@ fn main() {
         )
     };
 
-    // 1. latency: relay, node, relay again (the baseline brackets the node run)
+    // 1. latency: ALTERNATIONS relay/node pairs, interleaved so that machine load hits both
+    //    alike; the relay-to-relay spread is the noise the ratio is read against
     let warm = Duration::from_millis(500);
-    let mut relay_p50 = Vec::new();
-    let node_p50;
-    {
-        let _r = start_relay(150);
-        let mut peer = make_node(150, "bench_peer_relay_a");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        relay_p50.push(report("echo relay (baseline) #1", &mut r));
+    let mut relay: Vec<(f64, f64)> = Vec::new();
+    let mut node: Vec<(f64, f64)> = Vec::new();
+    let mut node_rss = (0, 0);
+    for k in 0..ALTERNATIONS {
+        let d = 140 + 2 * k as u16;
+        {
+            let _r = start_relay(d);
+            let mut peer = make_node(d, &format!("bench_peer_relay_{k}"));
+            let mut r = measure(&mut peer, n_lat, lat_rate, warm, AOA_STEP);
+            relay.push(report(&format!("echo relay (baseline) #{k}"), &mut r));
+        }
+        {
+            let n = start_node(d + 1, &["inputs.timeout:=100.0"]);
+            let mut peer = make_node(d + 1, &format!("bench_peer_node_{k}"));
+            let mut r = measure(&mut peer, n_lat, lat_rate, warm, AOA_STEP);
+            node.push(report(&format!("flipper_lift node #{k}"), &mut r));
+            node_rss = rss_kib(n.0.id());
+        }
     }
-    let node_rss;
-    {
-        let n = start_node(151);
-        let mut peer = make_node(151, "bench_peer_node");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        node_p50 = report("flipper_lift node", &mut r);
-        node_rss = rss_kib(n.0.id());
-    }
-    {
-        let _r = start_relay(152);
-        let mut peer = make_node(152, "bench_peer_relay_b");
-        let mut r = measure(&mut peer, n_lat, lat_rate, warm);
-        relay_p50.push(report("echo relay (baseline) #2", &mut r));
-    }
-    let base = relay_p50.iter().sum::<f64>() / relay_p50.len() as f64;
+    let median = |v: &[f64]| {
+        let mut v = v.to_vec();
+        pct(&mut v, 0.5)
+    };
+    let (rp50, rp99): (Vec<f64>, Vec<f64>) = relay.iter().copied().unzip();
+    let (np50, np99): (Vec<f64>, Vec<f64>) = node.iter().copied().unzip();
+    let spread = |v: &[f64]| {
+        let (lo, hi) = (
+            v.iter().cloned().fold(f64::MAX, f64::min),
+            v.iter().cloned().fold(0.0, f64::max),
+        );
+        format!("{:.1}..{:.1} us ({:.1} %)", lo * 1e6, hi * 1e6, (hi / lo - 1.0) * 100.0)
+    };
     println!(
-        "median latency ratio node / echo relay = {:.3} (target <= 1.1); node RSS {:.1} MiB (peak {:.1} MiB)",
-        node_p50 / base,
+        "relay p50 over the {ALTERNATIONS} runs {}, p99 {}; node p50 {}, p99 {}",
+        spread(&rp50),
+        spread(&rp99),
+        spread(&np50),
+        spread(&np99)
+    );
+    println!(
+        "median of the runs' p50: node / echo relay = {:.3} (target <= 1.05); p99: {:.3} (target <= 1.5); \
+         node RSS {:.1} MiB (peak {:.1} MiB)",
+        median(&np50) / median(&rp50),
+        median(&np99) / median(&rp99),
         node_rss.0 as f64 / 1024.0,
         node_rss.1 as f64 / 1024.0
     );
 
     // 2. load: 1 kHz reliable for load_secs, no prediction may be lost
     {
-        let n = start_node(153);
+        let n = start_node(153, &["inputs.timeout:=100.0"]);
         let mut peer = make_node(153, "bench_peer_load");
-        let mut r = measure(&mut peer, 1000 * load_secs, 1000.0, warm);
+        let mut r = measure(&mut peer, 1000 * load_secs, 1000.0, warm, AOA_STEP);
         let lost = r.sent - r.received;
         report("node at 1 kHz (load)", &mut r);
         let rss = rss_kib(n.0.id());

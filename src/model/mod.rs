@@ -6,6 +6,8 @@
 //! the whole lift curve at one speed.
 
 pub mod breaks;
+pub mod cache;
+pub mod cost;
 pub mod error;
 pub mod joukowski;
 pub mod lift;
@@ -32,6 +34,33 @@ pub enum Downwash {
     /// non-uniform part removed (Fig. 3(b), dashed; for the ellipse g_s is the constant
     /// g_smooth, spanwise-uniform).
     Uniform,
+}
+
+/// The flow speed's part of a per-cycle query ([`Model::at_speed`]), reusable for every
+/// angle at that speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedPoint {
+    flow_speed: f64,
+    flags: Flags,
+    /// The speed table's interpolation weights and the stall summary at this speed; none
+    /// for a model built without a speed table (queries then go to the direct path).
+    table: Option<TablePoint>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TablePoint {
+    base: usize,
+    w: [f64; 4],
+    i: usize,
+    tt: f64,
+    summary: StallSummary,
+}
+
+impl SpeedPoint {
+    /// The flow speed it was made for, m/s.
+    pub fn flow_speed(&self) -> f64 {
+        self.flow_speed
+    }
 }
 
 /// Conditions under which a result was computed but should be read with care (MODEL.md §7).
@@ -302,7 +331,7 @@ enum SpeedTableChoice {
     Skip,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct SpeedTable {
     ln_lo: f64,
     step: f64,
@@ -351,16 +380,21 @@ const LINEAR: u32 = 1 << 31;
 const NEAR_BREAK: u16 = 1 << 15;
 /// Largest third difference over a sub-stencil of a candidate's α (rad) and C_L for which
 /// its cubic interpolation is trusted: the cubic then departs from the chord through the
-/// middle nodes by at most ~6 % of these (6e-7 rad, 6e-8).
+/// middle nodes by at most ~6 % of these (6e-7 rad, 6e-7). A candidate whose identity
+/// stands for another point at the far end of its window shows it in α (jumps of 1e-4 rad
+/// and more). SMOOTH_CL was 1e-6: then smooth candidates of a curved C_L(U) (third
+/// difference 4e-6 near maximum lift of the rectangular hydrofoil at 2.6 m/s) went linear,
+/// whose chord error Δ²/8 ≈ 4e-6 exceeded the near-tie of a dozen maxima within 5e-6 and
+/// picked a maximum 0.0117° from the direct one (now 1e-3°).
 const SMOOTH_ANGLE: f64 = 1e-5;
-const SMOOTH_CL: f64 = 1e-6;
+const SMOOTH_CL: f64 = 1e-5;
 
 /// Width of the |α| bins of the per-cycle query, rad (0.25°).
 const BIN_WIDTH: f64 = 0.25 * std::f64::consts::PI / 180.0;
 /// Bins covering 0 ≤ |α| < 90°.
 const BINS: usize = 361;
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 struct Bin {
     /// Σ attached-state weights (lift, drag, moment) of the stations attached over the
     /// whole bin.
@@ -615,9 +649,20 @@ impl Model {
         let located = par_map(suspects.len(), |k| {
             let (j, m) = suspects[k];
             let st = &self.wing.stations[j];
+            // how far each branch reaches beyond the interval before the table's end or
+            // another suspect interval of the station (at most 3 intervals counted)
+            let free = |step: isize| -> f64 {
+                (1..=3)
+                    .take_while(|&n| {
+                        let q = m as isize + step * n;
+                        q >= 0 && q < nodes as isize - 1 && suspects.binary_search(&(j, q as usize)).is_err()
+                    })
+                    .count() as f64
+            };
             // the first failed search is the result (locate itself needs a number: NEVER)
             let failed = std::cell::Cell::new(None);
-            let b = breaks::locate(j, &alpha[j * nodes..(j + 1) * nodes], m, never, |t| {
+            let reach = (free(-1), free(1));
+            let b = breaks::locate(j, &alpha[j * nodes..(j + 1) * nodes], m, never, reach, |t| {
                 self.station_stall_angle(j, st, (lo + step * (m as f64 + t)).exp())
                     .unwrap_or_else(|e| {
                         failed.set(failed.get().or(Some(e)));
@@ -629,12 +674,13 @@ impl Model {
         .into_iter()
         .collect::<Result<Vec<_>, SolverFailure>>()?;
         let base_of = |i: usize| i.saturating_sub(1).min(nodes - 4);
+        let n_breaks = located.len();
         let mut over_index = vec![u32::MAX; (nodes - 1) * n_st];
         let mut overrides = Vec::new();
         {
             let mut by_station: Vec<Vec<breaks::Break>> = vec![Vec::new(); n_st];
-            for b in &located {
-                by_station[b.station].push(*b);
+            for b in located {
+                by_station[b.station].push(b);
             }
             for (j, brk) in by_station.iter().enumerate() {
                 if brk.is_empty() {
@@ -760,7 +806,7 @@ impl Model {
             n_st,
             over_index,
             overrides,
-            n_breaks: located.len(),
+            n_breaks,
         };
         self.build_sub_table(&mut table)?;
         Ok(table)
@@ -1039,14 +1085,76 @@ impl Model {
     /// speed table (no separation search). About a microsecond (see `cargo bench`).
     pub fn evaluate(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
         check_query(flow_speed, angle_of_attack)?;
-        if self.table.nodes == 0 {
-            return self.evaluate_direct(flow_speed, angle_of_attack);
-        }
+        self.evaluate_at(&self.speed_point(flow_speed), angle_of_attack)
+    }
+
+    /// The part of [`Self::evaluate`] that depends on the flow speed alone: kept by a caller
+    /// whose speed does not change from one query to the next (the replay while the
+    /// recorded speed holds), then [`Self::evaluate_at`] per angle. `evaluate(u, α)` is
+    /// exactly `evaluate_at(&speed_point(u), α)`: the same arithmetic in the same order.
+    pub fn at_speed(&self, flow_speed: f64) -> Result<SpeedPoint, QueryError> {
+        check_query(flow_speed, 0.0)?;
+        Ok(self.speed_point(flow_speed))
+    }
+
+    /// [`Self::evaluate`] at the speed of `s` (from [`Self::at_speed`]).
+    pub fn evaluate_at_speed(&self, s: &SpeedPoint, angle_of_attack: f64) -> Result<Prediction, QueryError> {
+        check_query(s.flow_speed, angle_of_attack)?;
+        self.evaluate_at(s, angle_of_attack)
+    }
+
+    /// The speed's part of the query, for a valid `flow_speed`.
+    fn speed_point(&self, flow_speed: f64) -> SpeedPoint {
         let (u, flags) = self.stall_speed(flow_speed);
+        if self.table.nodes == 0 {
+            return SpeedPoint {
+                flow_speed,
+                flags,
+                table: None,
+            };
+        }
         let t = &self.table;
         let x = t.pos(u);
         let (base, w) = lagrange4(x, t.nodes);
         let (i, tt) = t.interval(x);
+        let (sb, sw, lw) = t.sub_weights(x);
+        let lv = &t.sub_levels[sb..sb + 4];
+        let mut best = (0.0, f64::MIN);
+        for &entry in &t.sub_stencil_candidates[sb] {
+            let c = (entry & !LINEAR) as usize;
+            let w = if entry & LINEAR == 0 { &sw } else { &lw };
+            let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
+            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
+            if cl > best.1 {
+                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
+            }
+        }
+        let summary = StallSummary {
+            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
+            alpha_clmax: best.0,
+            cl_max: best.1,
+            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
+        };
+        SpeedPoint {
+            flow_speed,
+            flags,
+            table: Some(TablePoint {
+                base,
+                w,
+                i,
+                tt,
+                summary,
+            }),
+        }
+    }
+
+    /// The angle's part of the query, at a valid angle.
+    fn evaluate_at(&self, s: &SpeedPoint, angle_of_attack: f64) -> Result<Prediction, QueryError> {
+        let Some(p) = &s.table else {
+            return self.evaluate_direct(s.flow_speed, angle_of_attack);
+        };
+        let t = &self.table;
+        let (base, w, i, tt) = (p.base, p.w, p.i, p.tt);
         let a = angle_of_attack.abs();
         let n_st = self.wing.stations.len();
         let bounds = &t.bounds[i * n_st..(i + 1) * n_st];
@@ -1072,25 +1180,13 @@ impl Model {
             };
             acc.add(st, &e);
         }
-        let (sb, sw, lw) = t.sub_weights(x);
-        let lv = &t.sub_levels[sb..sb + 4];
-        let mut best = (0.0, f64::MIN);
-        for &entry in &t.sub_stencil_candidates[sb] {
-            let c = (entry & !LINEAR) as usize;
-            let w = if entry & LINEAR == 0 { &sw } else { &lw };
-            let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
-            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
-            if cl > best.1 {
-                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
-            }
-        }
-        let summary = StallSummary {
-            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
-            alpha_clmax: best.0,
-            cl_max: best.1,
-            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
-        };
-        Ok(self.finish(flow_speed, angle_of_attack, acc.finish(self.wing.area), summary, flags))
+        Ok(self.finish(
+            s.flow_speed,
+            angle_of_attack,
+            acc.finish(self.wing.area),
+            p.summary,
+            s.flags,
+        ))
     }
 
     /// The same query by the direct computation: a fresh separation search at every station

@@ -16,12 +16,14 @@ pub mod error;
 pub mod params;
 pub mod qos;
 pub mod services;
+#[cfg(feature = "zenoh")]
 pub mod zenoh;
 
 /// The diagnostics status, now in [`crate::core::diagnostics`].
 pub use crate::core::diagnostics;
 
-use crate::core::machine::{Action, Answer, Built, Event, KinSample, Level, NodeCore};
+use crate::cache::{self, TableCache};
+use crate::core::machine::{Action, Answer, BuildRequest, Built, Event, KinSample, Level, NodeCore};
 use crate::cycle::Input;
 use crate::model::Model;
 use crate::msgs::{
@@ -53,7 +55,7 @@ pub struct NodeArgs {
 }
 
 /// Runs the node until SIGINT or SIGTERM, on Zenoh when `RMW_IMPLEMENTATION=rmw_zenoh_cpp`
-/// ([`zenoh::chosen`]), on DDS otherwise.
+/// ([`zenoh_chosen`]), on DDS otherwise.
 pub fn run(args: NodeArgs) -> Result<(), NodeError> {
     let ros = RosArgs::parse(&args.ros_args)?;
     // a bad --log-level is refused before the model is built
@@ -84,11 +86,22 @@ pub fn run(args: NodeArgs) -> Result<(), NodeError> {
             what: "cannot start the async runtime",
             source,
         })?;
-    if zenoh::chosen(std::env::var("RMW_IMPLEMENTATION").ok().as_deref()) {
-        rt.block_on(zenoh::run_node(ros, config))
-    } else {
-        rt.block_on(run_node(ros, config))
+    let rmw = std::env::var("RMW_IMPLEMENTATION").ok();
+    if zenoh_chosen(rmw.as_deref()) {
+        #[cfg(feature = "zenoh")]
+        return rt.block_on(zenoh::run_node(ros, config));
+        #[cfg(not(feature = "zenoh"))]
+        return Err(NodeError::Env(
+            "RMW_IMPLEMENTATION=rmw_zenoh_cpp: this flipper_lift was built without Zenoh (cargo build --features zenoh)".into(),
+        ));
     }
+    rt.block_on(run_node(ros, config))
+}
+
+/// True when `RMW_IMPLEMENTATION` names rmw_zenoh (`rmw_zenoh_cpp`), as ROS users choose
+/// a middleware.
+pub fn zenoh_chosen(rmw_implementation: Option<&str>) -> bool {
+    rmw_implementation.map(str::trim) == Some("rmw_zenoh_cpp")
 }
 
 /// Runs the node from raw arguments starting at `--ros-args`.
@@ -177,24 +190,103 @@ impl Log {
     }
 }
 
+/// A finished build and the model cache's warnings for the log.
+pub(crate) type BuildDone = (Built, Vec<String>);
+
 /// Runs a build on a thread of its own below the prediction path's priority (nice 10; the
-/// model's own worker threads inherit it) and sends the result back.
-fn spawn_build(req: crate::core::machine::BuildRequest, tx: tokio::sync::mpsc::UnboundedSender<Built>) {
+/// model's own worker threads inherit it), through the model cache, and sends the result
+/// back.
+fn spawn_build(req: BuildRequest, cache: Option<TableCache>, tx: tokio::sync::mpsc::UnboundedSender<BuildDone>) {
     let generation = req.generation;
     let back = tx.clone();
     let spawned = std::thread::Builder::new().name("model-build".into()).spawn(move || {
         // SAFETY: setpriority on this thread's own id; no memory is touched.
         unsafe {
-            libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, 10);
+            libc::setpriority(
+                libc::PRIO_PROCESS,
+                libc::gettid() as libc::id_t,
+                crate::core::build_nice(),
+            );
         }
-        let _ = tx.send(req.run());
+        let mut warnings = Vec::new();
+        let built = req.run_with(|p| {
+            let (m, report) = cache::build(cache.as_ref(), p)?;
+            warnings = report.map(|r| r.warnings()).unwrap_or_default();
+            Ok(m)
+        });
+        let _ = tx.send((built, warnings));
     });
     // no thread, no build: refused like a failed one (the request waiting for it is answered)
     if let Err(e) = spawned {
-        let _ = back.send(Built {
+        let built = Built {
             generation,
             result: Err(format!("cannot start the model build thread: {e}")),
-        });
+        };
+        let _ = back.send((built, Vec::new()));
+    }
+}
+
+/// The first build's result: the model and the cache's report, or why it failed.
+type FirstModel = Result<(Model, Option<cache::Report>), crate::model::GeometryError>;
+
+/// The first model, built (or read from the cache) on a thread of its own while the adapter
+/// brings its middleware up, so that discovery overlaps the build.
+pub(crate) struct FirstBuild {
+    rx: tokio::sync::oneshot::Receiver<(FirstModel, Duration)>,
+}
+
+impl FirstBuild {
+    pub fn start(params: &crate::model::ModelParams, cache: Option<TableCache>) -> Result<Self, NodeError> {
+        let started = Instant::now();
+        let (tx, rx) = tokio::sync::oneshot::channel();
+        let params = params.clone();
+        std::thread::Builder::new()
+            .name("model-build".into())
+            .spawn(move || {
+                let r = cache::build(cache.as_ref(), &params);
+                let _ = tx.send((r, started.elapsed()));
+            })
+            .map_err(|source| NodeError::Io {
+                what: "cannot start the model build thread",
+                source,
+            })?;
+        Ok(FirstBuild { rx })
+    }
+
+    /// Waits for the model; `Ok(None)` when SIGTERM or SIGINT came first (the build thread
+    /// dies with the process). Logs where the table came from and the cache's warnings.
+    pub async fn wait(
+        self,
+        signals: &mut (tokio::signal::unix::Signal, tokio::signal::unix::Signal),
+        log: impl Fn(Level, &str),
+    ) -> Result<Option<Arc<Model>>, NodeError> {
+        let waited = tokio::select! {
+            r = self.rx => Ok(r),
+            _ = signals.0.recv() => Err("SIGTERM"),
+            _ = signals.1.recv() => Err("SIGINT"),
+        };
+        let (built, took) = match waited {
+            Ok(Ok(r)) => r,
+            Ok(Err(_)) => return Err(NodeError::Env("the model build thread ended without a model".into())),
+            Err(sig) => {
+                log(Level::Info, &format!("{sig}: shutting down before the model was ready"));
+                return Ok(None);
+            }
+        };
+        let (model, report) = built?;
+        let what = report.as_ref().map_or(
+            "speed table built (model cache off: model_cache.enabled false, or neither XDG_CACHE_HOME nor HOME set)"
+                .into(),
+            |r| r.summary(),
+        );
+        log(
+            Level::Info,
+            &format!("model ready in {:.3} s: {what}", took.as_secs_f64()),
+        );
+        for text in report.map(|r| r.warnings()).unwrap_or_default() {
+            log(Level::Warn, &text);
+        }
+        Ok(Some(Arc::new(model)))
     }
 }
 
@@ -374,12 +466,14 @@ pub(crate) struct Driver {
     /// The 1 Hz diagnostics timer.
     pub diag: tokio::time::Interval,
     window_start: Instant,
-    build_tx: tokio::sync::mpsc::UnboundedSender<Built>,
+    build_tx: tokio::sync::mpsc::UnboundedSender<BuildDone>,
+    cache: Option<TableCache>,
 }
 
 impl Driver {
-    /// The driver of `core` and the receiver of its finished builds.
-    pub fn new(core: NodeCore) -> (Self, tokio::sync::mpsc::UnboundedReceiver<Built>) {
+    /// The driver of `core` (its builds through `cache`) and the receiver of its finished
+    /// builds.
+    pub fn new(core: NodeCore, cache: Option<TableCache>) -> (Self, tokio::sync::mpsc::UnboundedReceiver<BuildDone>) {
         let (build_tx, build_rx) = tokio::sync::mpsc::unbounded_channel();
         let period = core.wall_timer_period();
         let mut diag = tokio::time::interval(Duration::from_secs(1));
@@ -391,6 +485,7 @@ impl Driver {
             diag,
             window_start: Instant::now(),
             build_tx,
+            cache,
         };
         (d, build_rx)
     }
@@ -416,7 +511,7 @@ impl Driver {
         let mut rest = Vec::with_capacity(actions.len());
         for a in actions {
             match a {
-                Action::Build(req) => spawn_build(req, self.build_tx.clone()),
+                Action::Build(req) => spawn_build(req, self.cache.clone(), self.build_tx.clone()),
                 Action::WallTimer(p) => {
                     self.period = p;
                     self.timer = wall_timer(p);
@@ -701,8 +796,10 @@ fn endpoints(ros: &RosArgs, env: &DdsEnv, config: &NodeConfig) -> Result<Endpoin
 
 async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
     let env = DdsEnv::from_env()?;
-    // The first model is built before the node appears (about a second on the defaults).
-    let model = Arc::new(Model::new(&config.model)?);
+    // before anything is announced: a SIGTERM right after the ready line is a clean shutdown
+    let mut sig = signals()?;
+    let table_cache = config.model_cache.cache();
+    let first = FirstBuild::start(&config.model, table_cache.clone())?;
 
     let Endpoints {
         mut node,
@@ -717,7 +814,17 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
     let spinner = dds(node.spinner(), "cannot create the spinner")?;
     let spin_task = tokio::spawn(spinner.spin());
 
-    let (mut driver, mut build_rx) = Driver::new(NodeCore::new(config, model, &fqn));
+    // the core's ROS time before there is a core: sim time has not started yet
+    let pre_core_now = || if config.use_sim_time { 0 } else { system_now() };
+    let Some(model) = first
+        .wait(&mut sig, |level, text| w.log.log(level, pre_core_now(), text))
+        .await?
+    else {
+        node.stop_spinner();
+        let _ = tokio::time::timeout(Duration::from_secs(1), spin_task).await;
+        return Ok(());
+    };
+    let (mut driver, mut build_rx) = Driver::new(NodeCore::new(config, model, &fqn), table_cache);
     let now = system_now();
     for a in driver.core.start(now) {
         w.write(a, driver.core.now(now));
@@ -747,7 +854,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
     let describe_s = servers.describe.receive_request_stream();
     futures::pin_mut!(clock_stream, get_s, types_s, set_s, set_atomic_s, list_s, describe_s);
 
-    let (mut sigterm, mut sigint) = signals()?;
+    let (sigterm, sigint) = &mut sig;
 
     let mut r = Requests::default();
 
@@ -764,7 +871,12 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
                 let matched = inputs.matched(&node);
                 Event::Diagnostics { window, links: watch.links(&matched) }
             }
-            Some(b) = build_rx.recv() => Event::Built(b),
+            Some((b, warnings)) = build_rx.recv() => {
+                for text in warnings {
+                    w.log.log(Level::Warn, driver.core.now(system_now()), &text);
+                }
+                Event::Built(b)
+            }
             Some(Ok((id, q))) = get_s.next() => r.ask(id, Event::GetParameters { names: q.names }),
             Some(Ok((id, q))) = types_s.next() => r.ask(id, Event::GetParameterTypes { names: q.names }),
             Some(Ok((id, q))) = list_s.next() => r.ask(id, Event::ListParameters { prefixes: q.prefixes, depth: q.depth }),

@@ -15,6 +15,7 @@
 
 pub mod bag_read;
 pub mod bag_write;
+pub mod batch;
 pub mod cdr;
 pub mod driver;
 pub mod error;
@@ -26,8 +27,7 @@ pub use error::ReplayError;
 
 use crate::cycle::{CycleConfig, Input};
 use crate::model::Model;
-use crate::msgs::{type_names, Float64, LiftPrediction};
-use anyhow::Context;
+use crate::msgs::{type_names, Float64};
 use bag_read::BagReader;
 use bag_write::{BagWriter, ChunkCompression, OutputTopic};
 use std::path::{Path, PathBuf};
@@ -71,6 +71,10 @@ pub struct ReplayArgs {
     /// No progress bar and no summary.
     #[arg(short = 'q', long = "quiet")]
     pub quiet: bool,
+    /// Threads that evaluate predictions (0 = one per core). The output is the same for
+    /// every value.
+    #[arg(long = "threads", default_value_t = 0)]
+    pub threads: usize,
 }
 
 impl ReplayArgs {
@@ -89,6 +93,15 @@ impl ReplayArgs {
             compression: ChunkCompression::None,
             force: false,
             quiet: false,
+            threads: 0,
+        }
+    }
+
+    /// The number of prediction threads to use: `--threads`, or one per core.
+    pub fn threads(&self) -> usize {
+        match self.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
         }
     }
 }
@@ -113,7 +126,7 @@ fn test_stop_after() -> Option<u64> {
 }
 
 /// Runs `flipper_lift replay`.
-pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
+pub fn run(args: ReplayArgs) -> Result<(), ReplayError> {
     install_interrupt_handler();
     let s = replay(&args)?;
     if !args.quiet {
@@ -123,18 +136,19 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
 }
 
 /// The default output of `input`: `<input stem>_lift` next to it.
-pub fn default_output(input: &Path) -> anyhow::Result<PathBuf> {
+pub fn default_output(input: &Path) -> Result<PathBuf, ReplayError> {
     let abs;
     let p = if input.file_name().is_some() {
         input
     } else {
-        abs = input
-            .canonicalize()
-            .with_context(|| format!("{}: cannot resolve", input.display()))?;
+        abs = input.canonicalize().map_err(|err| ReplayError::Resolve {
+            path: input.to_path_buf(),
+            err,
+        })?;
         &abs
     };
     let stem = if p.is_dir() { p.file_name() } else { p.file_stem() }
-        .ok_or_else(|| anyhow::anyhow!("{}: cannot derive an output name; give -o", p.display()))?;
+        .ok_or_else(|| ReplayError::input(p, "cannot derive an output name; give -o"))?;
     Ok(p.with_file_name(format!("{}_lift", stem.to_string_lossy())))
 }
 
@@ -183,28 +197,34 @@ fn check_input_topic(bag: &BagReader, topic: &str) -> Result<usize, ReplayError>
 
 /// Performs a replay; returns its summary. Writes nothing that looks finished unless the
 /// whole replay succeeded.
-pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
+pub fn replay(args: &ReplayArgs) -> Result<summary::Summary, ReplayError> {
     let wall = std::time::Instant::now();
     let output = match &args.output {
         Some(o) => o.clone(),
         None => default_output(&args.input)?,
     };
     if args.speed_topic == args.aoa_topic {
-        anyhow::bail!("--speed-topic and --aoa-topic are both '{}'", args.speed_topic);
+        return Err(ReplayError::Args(format!(
+            "--speed-topic and --aoa-topic are both '{}'",
+            args.speed_topic
+        )));
     }
     if args.output_topic == args.speed_topic || args.output_topic == args.aoa_topic {
-        anyhow::bail!("--output-topic '{}' is one of the input topics", args.output_topic);
+        return Err(ReplayError::Args(format!(
+            "--output-topic '{}' is one of the input topics",
+            args.output_topic
+        )));
     }
     if !args.force {
         for p in std::iter::once(&output).chain(args.csv.iter()) {
             if p.exists() {
-                anyhow::bail!("{}: already exists (use --force to replace it)", p.display());
+                return Err(ReplayError::input(p, "already exists (use --force to replace it)"));
             }
         }
     }
     if let (Ok(a), Ok(b)) = (args.input.canonicalize(), output.canonicalize()) {
         if a == b || a.starts_with(&b) {
-            anyhow::bail!("{}: the output would replace the input", output.display());
+            return Err(ReplayError::input(&output, "the output would replace the input"));
         }
     }
     let loaded = if args.quiet {
@@ -213,21 +233,24 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
         crate::cli::load_config_noting(args.params.as_deref(), &args.set)?
     };
     let (mp, cycle_config) = (loaded.config.model, loaded.config.cycle);
+    // the node's speed-table cache (model_cache.*): a cached table evaluates bit for bit as
+    // a fresh one (tests/model_cache.rs), so the output does not depend on it
+    let cache = loaded.config.model_cache.cache();
     // built by the first pass once the input topics are checked
-    let mut model = None;
+    let mut model = ModelSlot {
+        cache: cache.as_ref(),
+        model: None,
+    };
     // MCAP files found out of log-time order within the file are read whole and sorted, in
     // a second attempt (the first one's output is removed)
     let mut sort_in_memory = Vec::new();
     loop {
         match replay_pass(args, &output, (&mp, &mut model), &cycle_config, &sort_in_memory) {
-            Err(e) if matches!(e.downcast_ref(), Some(ReplayError::Unordered { .. })) => {
-                let Some(ReplayError::Unordered { path }) = e.downcast_ref() else {
-                    return Err(e);
-                };
+            Err(ReplayError::Unordered { path }) => {
                 let bag_files = BagReader::open(&args.input, &[], &[])?.files;
-                match bag_files.iter().position(|f| f == path) {
+                match bag_files.iter().position(|f| *f == path) {
                     Some(i) if !sort_in_memory.contains(&i) => sort_in_memory.push(i),
-                    _ => return Err(e),
+                    _ => return Err(ReplayError::Unordered { path }),
                 }
             }
             Err(e) => return Err(e),
@@ -243,23 +266,37 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<summary::Summary> {
     }
 }
 
+/// The replay's model, built (or read from the cache) once by the first pass.
+struct ModelSlot<'c> {
+    cache: Option<&'c crate::cache::TableCache>,
+    model: Option<Model>,
+}
+
 /// One pass over the input: the whole output written but not yet finished (renamed).
 fn replay_pass(
     args: &ReplayArgs,
     output: &Path,
-    (params, model): (&crate::model::ModelParams, &mut Option<Model>),
+    (params, slot): (&crate::model::ModelParams, &mut ModelSlot<'_>),
     cycle_config: &CycleConfig,
     sort_in_memory: &[usize],
-) -> anyhow::Result<(summary::Summary, BagWriter, Option<summary::CsvWriter>)> {
+) -> Result<(summary::Summary, BagWriter, Option<summary::CsvWriter>), ReplayError> {
     let t_open = std::time::Instant::now();
     let mut bag = BagReader::open(&args.input, &[&args.speed_topic, &args.aoa_topic], sort_in_memory)?;
     let speed = check_input_topic(&bag, &args.speed_topic)?;
     let aoa = check_input_topic(&bag, &args.aoa_topic)?;
     let open_s = t_open.elapsed();
     let t_model = std::time::Instant::now();
-    let model: &Model = match model {
+    let model: &Model = match &mut slot.model {
         Some(m) => m,
-        None => model.insert(Model::new(params).context("building the model")?),
+        m @ None => {
+            let (built, report) = crate::cache::build(slot.cache, params).map_err(ReplayError::Build)?;
+            if !args.quiet {
+                for w in report.iter().flat_map(|r| r.warnings()) {
+                    eprintln!("flipper_lift: warning: {w}");
+                }
+            }
+            m.insert(built)
+        }
     };
     let model_s = t_model.elapsed();
 
@@ -302,65 +339,76 @@ fn replay_pass(
         stats: summary::Summary::new(&bag.path, bag.files.len(), output, &args.output_topic),
         pred_topic,
         seq: 0,
-        payload: Vec::with_capacity(256),
     };
     let progress = summary::progress_bar(bag.expected_messages, args.quiet);
     let files = bag.files.clone();
     let names = [bag.topics[speed].name.clone(), bag.topics[aoa].name.clone()];
     let mut driver = driver::Driver::new(model, cycle_config.clone());
+    let threads = args.threads();
+    let out_dir = sink.out.final_dir().to_path_buf();
     let mut counts = [0u64; 2];
     let mut n = 0u64;
     let stop_after = test_stop_after();
-    while let Some(m) = bag.next_message()? {
-        if stop_after == Some(n) {
-            // SAFETY: raise has no memory-safety preconditions.
-            unsafe { libc::raise(libc::SIGSTOP) };
+    std::thread::scope(|scope| -> Result<(), ReplayError> {
+        let mut pipe = batch::Pipeline::new(scope, (model, &cycle_config.frame_id), threads, &out_dir)?;
+        let mut batch = batch::Batch::default();
+        while let Some(m) = bag.next_message()? {
+            if stop_after == Some(n) {
+                // SAFETY: raise has no memory-safety preconditions.
+                unsafe { libc::raise(libc::SIGSTOP) };
+            }
+            if INTERRUPTED.load(Ordering::Relaxed) {
+                // the partial output goes when `sink` is dropped
+                let path = sink.out.partial_dir().to_path_buf();
+                return Err(ReplayError::Interrupted { path });
+            }
+            if n.is_multiple_of(8192) {
+                progress.set_position(n);
+            }
+            n += 1;
+            let (k, input) = if m.topic == speed {
+                (0, Input::FlowSpeed)
+            } else if m.topic == aoa {
+                (1, Input::AngleOfAttack)
+            } else {
+                continue;
+            };
+            counts[k] += 1;
+            sink.stats.input(m.log_time);
+            let value = cdr::decode::<Float64>(m.data)
+                .map_err(|e| ReplayError::BadMessage {
+                    path: files[m.file].clone(),
+                    topic: names[k].clone(),
+                    index: counts[k] - 1,
+                    time: m.log_time,
+                    problem: e.to_string(),
+                })?
+                .data;
+            let t = i64::try_from(m.log_time).map_err(|_| {
+                ReplayError::input(
+                    &files[m.file],
+                    format!("log time {} ns is beyond the year 2262", m.log_time),
+                )
+            })?;
+            let Ok(()) = driver.advance_to_pending(t, &mut batch.predictions());
+            if let Some(o) = pass[k] {
+                batch.input(o, m.log_time, m.publish_time, m.sequence, m.data);
+            }
+            let Ok(()) = driver.sample_pending(input, value, t, &mut batch.predictions());
+            batch.messages += 1;
+            if batch.messages >= batch::MESSAGES {
+                pipe.submit(&mut batch, |o| sink.write(o))?;
+            }
         }
-        if INTERRUPTED.load(Ordering::Relaxed) {
-            let partial = sink.out.partial_dir().to_path_buf();
-            drop(sink); // removes the partial output
-            return Err(ReplayError::Interrupted { path: partial }.into());
-        }
-        if n.is_multiple_of(8192) {
-            progress.set_position(n);
-        }
-        n += 1;
-        let (k, input) = if m.topic == speed {
-            (0, Input::FlowSpeed)
-        } else if m.topic == aoa {
-            (1, Input::AngleOfAttack)
-        } else {
-            continue;
-        };
-        counts[k] += 1;
-        sink.stats.input(m.log_time);
-        let value = cdr::decode::<Float64>(m.data)
-            .map_err(|e| ReplayError::BadMessage {
-                path: files[m.file].clone(),
-                topic: names[k].clone(),
-                index: counts[k] - 1,
-                time: m.log_time,
-                problem: e.to_string(),
-            })?
-            .data;
-        let t = i64::try_from(m.log_time).map_err(|_| {
-            ReplayError::input(
-                &files[m.file],
-                format!("log time {} ns is beyond the year 2262", m.log_time),
-            )
-        })?;
-        driver.advance_to(t, &mut |t, p| sink.prediction(t, &p))?;
-        if let Some(o) = pass[k] {
-            sink.out.write(o, m.log_time, m.publish_time, m.sequence, m.data)?;
-        }
-        driver.sample(input, value, t, &mut |t, p| sink.prediction(t, &p))?;
-    }
-    driver.finish(&mut |t, p| sink.prediction(t, &p))?;
+        let Ok(()) = driver.finish_pending(&mut batch.predictions());
+        pipe.finish(&mut batch, |o| sink.write(o))?;
+        Ok(())
+    })?;
     progress.finish_and_clear();
     if INTERRUPTED.load(Ordering::SeqCst) {
         let partial = sink.out.partial_dir().to_path_buf();
         drop(sink);
-        return Err(ReplayError::Interrupted { path: partial }.into());
+        return Err(ReplayError::Interrupted { path: partial });
     }
     let Sink {
         out, csv, mut stats, ..
@@ -376,21 +424,28 @@ struct Sink {
     stats: summary::Summary,
     pred_topic: usize,
     seq: u32,
-    /// The CDR payload being written (reused: no allocation per prediction).
-    payload: Vec<u8>,
 }
 
 impl Sink {
-    fn prediction(&mut self, t: i64, p: &LiftPrediction) -> Result<(), ReplayError> {
-        cdr::encode_into(p, &mut self.payload)
-            .map_err(|e| ReplayError::output(self.out.final_dir(), format!("encoding a prediction: {e}")))?;
-        let time = t as u64;
-        self.seq = self.seq.wrapping_add(1);
-        self.out.write(self.pred_topic, time, time, self.seq, &self.payload)?;
-        if let Some(c) = self.csv.as_mut() {
-            c.row(t, p)?;
+    fn write(&mut self, o: batch::Out<'_>) -> Result<(), ReplayError> {
+        match o {
+            batch::Out::Input {
+                topic,
+                log_time,
+                publish_time,
+                sequence,
+                bytes,
+            } => self.out.write(topic, log_time, publish_time, sequence, bytes),
+            batch::Out::Prediction { t, message, bytes } => {
+                let time = t as u64;
+                self.seq = self.seq.wrapping_add(1);
+                self.out.write(self.pred_topic, time, time, self.seq, bytes)?;
+                if let Some(c) = self.csv.as_mut() {
+                    c.row(t, message)?;
+                }
+                self.stats.prediction(t, message);
+                Ok(())
+            }
         }
-        self.stats.prediction(t, p);
-        Ok(())
     }
 }

@@ -75,7 +75,14 @@ pub fn python() -> Command {
     }
     c.env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST");
     c.env("PYTHONUNBUFFERED", "1");
+    // a node a Python script starts keeps its model cache in the build tree
+    c.env("XDG_CACHE_HOME", test_cache_home());
     c
+}
+
+/// `XDG_CACHE_HOME` of every node the tests start: the model cache stays under target/.
+pub fn test_cache_home() -> PathBuf {
+    root().join("target/test-tmp/xdg-cache")
 }
 
 /// Path of a Python peer script under `tests/peers/`.
@@ -93,17 +100,26 @@ pub fn unique_domain_id(base: u16) -> u16 {
     base + n
 }
 
+/// The network interfaces of this process's namespace.
+fn interfaces() -> Vec<String> {
+    let text = std::fs::read_to_string("/proc/net/dev").expect("read /proc/net/dev");
+    text.lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next().map(|i| i.trim().to_string()))
+        .collect()
+}
+
+/// True in a network namespace whose only interface is loopback.
+pub fn is_isolated() -> bool {
+    interfaces().iter().all(|i| i == "lo")
+}
+
 /// Panics unless this process is in a network namespace whose only interface is loopback:
 /// DDS multicast must never reach a real network.
 pub fn assert_isolated() {
-    let text = std::fs::read_to_string("/proc/net/dev").expect("read /proc/net/dev");
-    let ifaces: Vec<&str> = text
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next().map(str::trim))
-        .collect();
+    let ifaces = interfaces();
     assert!(
-        ifaces.iter().all(|i| *i == "lo"),
+        ifaces.iter().all(|i| i == "lo"),
         "DDS tests must run in a loopback-only network namespace (found interfaces {ifaces:?}); \
          use scripts/test-all.sh or ../shared/bin/isolated"
     );

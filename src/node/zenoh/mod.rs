@@ -35,7 +35,6 @@ use super::params::NodeConfig;
 use super::{console, qos, services, DdsEnv, Driver, NodeError, Requests};
 use crate::core::machine::{Action, Answer, Event, KinSample, Level, NodeCore};
 use crate::cycle::Input;
-use crate::model::Model;
 use crate::msgs::{Clock as ClockMsg, Float64, JointState, TwistStamped, Vector3Stamped};
 use crate::params::decl::InputsMode;
 use ros2_client::parameters::raw;
@@ -45,17 +44,12 @@ use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile, Serv
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::sync::atomic::{AtomicI64, Ordering};
-use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::mpsc::UnboundedSender;
 use zenoh::Wait;
 use zenoh_ext::{AdvancedPublisherBuilderExt, CacheConfig, MissDetectionConfig};
 
-/// True when `RMW_IMPLEMENTATION` names rmw_zenoh (`rmw_zenoh_cpp`), as ROS users choose
-/// a middleware.
-pub fn chosen(rmw_implementation: Option<&str>) -> bool {
-    rmw_implementation.map(str::trim) == Some("rmw_zenoh_cpp")
-}
+pub use super::zenoh_chosen as chosen;
 
 fn zerr(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeError {
     let what = what.into();
@@ -339,7 +333,10 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
         env.localhost_only,
     )
     .map_err(|e| NodeError::Env(e.to_string()))?;
-    let model = Arc::new(Model::new(&config.model)?);
+    // signals first, then the first model on a thread of its own while the session opens
+    let mut sig = super::signals()?;
+    let table_cache = config.model_cache.cache();
+    let first = super::FirstBuild::start(&config.model, table_cache.clone())?;
 
     let context = Context::with_options(
         ContextOptions::new()
@@ -474,7 +471,10 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
         failures: 0,
     };
 
-    let (mut driver, mut build_rx) = Driver::new(NodeCore::new(config, model, &fqn));
+    let Some(model) = first.wait(&mut sig, |level, text| w.log(level, text)).await? else {
+        return Ok(());
+    };
+    let (mut driver, mut build_rx) = Driver::new(NodeCore::new(config, model, &fqn), table_cache);
     for a in driver.core.start(system_now()) {
         w.write(a);
     }
@@ -506,7 +506,7 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
         ),
     );
 
-    let (mut sigterm, mut sigint) = super::signals()?;
+    let (sigterm, sigint) = &mut sig;
     let mut r = Requests::default();
     loop {
         let event = tokio::select! {
@@ -527,7 +527,12 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
                     .collect();
                 Event::Diagnostics { window, links }
             }
-            Some(b) = build_rx.recv() => Event::Built(b),
+            Some((b, warnings)) = build_rx.recv() => {
+                for text in warnings {
+                    w.log(Level::Warn, &text);
+                }
+                Event::Built(b)
+            }
             Ok((id, q)) = servers.get.async_receive_request() => r.ask(id, Event::GetParameters { names: q.names }),
             Ok((id, q)) = servers.types.async_receive_request() => r.ask(id, Event::GetParameterTypes { names: q.names }),
             Ok((id, q)) = servers.list.async_receive_request() => {
