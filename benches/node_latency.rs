@@ -13,12 +13,14 @@
 //! relay-to-relay spread beside the node/relay ratios of the runs' medians.
 //!
 //! Two more modes (issue 9), each instead of the above:
-//! - `-- --rebuild [--nice 10,19]`: prediction latency at rest, then while an rclpy peer
+//! - `-- --rebuild [--nice 10,19,idle] [--workers 1,2]`: prediction latency at rest, then while an rclpy peer
 //!   (tests/peers/rebuild_peer.py, `FLIPPER_LIFT_PEERS`) keeps the node rebuilding an
 //!   accepted but costly geometry (numerics.stations 4000 / 4002 in turn, about 5 CPU s
 //!   each), then at rest again; p50/p99 of each and the ratio of the p99 during rebuilds to
-//!   the mean p99 at rest (target <= 2), for each nice value of the build threads given
-//!   (`FLIPPER_LIFT_BUILD_NICE`; default the node's 10).
+//!   the mean p99 at rest (target <= 2), for each priority of the build threads given
+//!   (`FLIPPER_LIFT_BUILD_NICE`: a nice value or `idle`; default the node's 10) and each
+//!   rebuild worker count (`FLIPPER_LIFT_BUILD_WORKERS`; default the node's, every core but
+//!   one). The node runs with `model_cache.enabled:=false`, so that every rebuild builds.
 //! - `-- --soak [--minutes N]` (default 10): 1 kHz reliable input (the node with
 //!   `inputs.reliability reliable`, keep-last 1000 on every endpoint) for N minutes; a per-minute table of sent, received,
 //!   lost, p50/p99 latency and the node's VmRSS. Targets: 0 lost, RSS growth < 1 MiB after
@@ -322,14 +324,22 @@ fn start_node_env(domain: u16, params: &[&str], env: &[(&str, String)]) -> Proc 
 /// `--rebuild`: p99 at rest (before and after) against p99 while the node keeps rebuilding,
 /// with the node's build threads at each nice value of `nices`
 /// (`FLIPPER_LIFT_BUILD_NICE`; the node's own default is 10).
-fn rebuild_mode(n_lat: usize, lat_rate: f64, nices: &[i32]) {
+fn rebuild_mode(n_lat: usize, lat_rate: f64, nices: &[String], workers: &[String]) {
     let (a, b) = ("4000", "4002");
-    for (i, nice) in nices.iter().enumerate() {
+    let runs: Vec<(&String, &String)> = nices.iter().flat_map(|n| workers.iter().map(move |w| (n, w))).collect();
+    for (i, (nice, w)) in runs.into_iter().enumerate() {
         let d = 160 + i as u16;
+        let mut env = vec![("FLIPPER_LIFT_BUILD_NICE", nice.clone())];
+        if w != "default" {
+            env.push(("FLIPPER_LIFT_BUILD_WORKERS", w.clone()));
+        }
+        // the label of this run's lines: priority and worker count ("default": the node's)
+        let nice = format!("{nice} w{w}");
         let _n = start_node_env(
             d,
-            &["inputs.timeout:=100.0"],
-            &[("FLIPPER_LIFT_BUILD_NICE", nice.to_string())],
+            // no model cache: every rebuild is a real build, not a reload of a cached table
+            &["inputs.timeout:=100.0", "model_cache.enabled:=false"],
+            &env,
         );
         let mut peer = make_node(d, &format!("bench_peer_rebuild_{i}"));
         let mut rest = measure(&mut peer, n_lat, lat_rate, Duration::from_millis(500), AOA_STEP);
@@ -470,14 +480,17 @@ fn main() {
     let lat_rate = 200.0;
     if args.iter().any(|a| a == "--rebuild") {
         println!("node_latency --rebuild: {n_lat} samples at {lat_rate} Hz at rest, then during rebuilds");
-        // `--nice 10,19`: the build threads' nice values to compare (default: the node's 10)
-        let nices: Vec<i32> = args
-            .iter()
-            .position(|a| a == "--nice")
-            .and_then(|i| args.get(i + 1))
-            .map(|v| v.split(',').filter_map(|x| x.parse().ok()).collect())
-            .unwrap_or_else(|| vec![10]);
-        rebuild_mode(n_lat, lat_rate, &nices);
+        // `--nice 10,19,idle`: the build threads' priorities to compare (default: the node's)
+        let list = |flag: &str, default: &str| -> Vec<String> {
+            args.iter()
+                .position(|a| a == flag)
+                .and_then(|i| args.get(i + 1))
+                .map(|v| v.split(',').map(str::to_owned).collect())
+                .unwrap_or_else(|| vec![default.to_owned()])
+        };
+        // `--workers 1,2`: the rebuild's worker counts to compare (default: the node's, every
+        // core but one)
+        rebuild_mode(n_lat, lat_rate, &list("--nice", "10"), &list("--workers", "default"));
         return;
     }
     if args.iter().any(|a| a == "--soak") {

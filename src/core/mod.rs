@@ -15,13 +15,44 @@ pub mod machine;
 pub mod outputs;
 pub mod params;
 
-/// The nice value of the node's model-build threads (the model's workers inherit it): 10,
-/// below the prediction path, which runs at the process's own; or `FLIPPER_LIFT_BUILD_NICE`
-/// (0..=19), for `benches/node_latency.rs --rebuild`, which compares values.
-pub fn build_nice() -> i32 {
-    std::env::var("FLIPPER_LIFT_BUILD_NICE")
+/// How the node's model-build threads run (the model's workers inherit it), always below the
+/// prediction path, which runs at the process's own priority.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BuildPriority {
+    /// Linux `SCHED_IDLE`: the build runs only on CPU time that no normal thread wants, so a
+    /// waking prediction thread preempts it at once.
+    Idle,
+    /// A nice value (0..=19) under the normal policy.
+    Nice(i32),
+}
+
+/// The build threads' priority: `FLIPPER_LIFT_BUILD_NICE` (`idle`, or a nice value 0..=19,
+/// for `benches/node_latency.rs --rebuild`, which compares them), else `default`.
+pub fn build_priority(default: BuildPriority) -> BuildPriority {
+    match std::env::var("FLIPPER_LIFT_BUILD_NICE").ok().as_deref() {
+        Some("idle") => BuildPriority::Idle,
+        Some(v) => v
+            .parse()
+            .ok()
+            .filter(|n| (0..=19).contains(n))
+            .map(BuildPriority::Nice)
+            .unwrap_or(default),
+        None => default,
+    }
+}
+
+/// The worker threads of a runtime rebuild: every core but one, at least one, so that the
+/// prediction path keeps a core; or `FLIPPER_LIFT_BUILD_WORKERS` (>= 1), for
+/// `benches/node_latency.rs --rebuild`.
+pub fn rebuild_workers() -> usize {
+    std::env::var("FLIPPER_LIFT_BUILD_WORKERS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .filter(|n| (0..=19).contains(n))
-        .unwrap_or(10)
+        .filter(|n: &usize| *n >= 1)
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map_or(1, |n| n.get())
+                .saturating_sub(1)
+                .max(1)
+        })
 }

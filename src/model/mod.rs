@@ -208,18 +208,34 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
         .unwrap_or_else(|| "(no message)".into())
 }
 
+thread_local! {
+    /// The most worker threads a build on this thread may use (0 = no cap).
+    static WORKER_CAP: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Runs `f` (typically a model build) on the calling thread with at most `max` worker
+/// threads (at least 1) for the build's parallel parts, instead of one per core. The node's
+/// runtime rebuilds leave a core to the prediction path this way. Results do not depend on
+/// the worker count (every item is computed by the same function; only the split changes).
+pub fn with_build_workers<R>(max: usize, f: impl FnOnce() -> R) -> R {
+    let old = WORKER_CAP.with(|c| c.replace(max.max(1)));
+    let r = f();
+    WORKER_CAP.with(|c| c.set(old));
+    r
+}
+
 /// `f(0..min_parallel)` serially below `min_parallel` items or on one core, else on all
-/// cores (plain scoped threads, interleaved so that costly items spread; no I/O). A
-/// panicking `f` (serial or in a worker) is an error with its message, never a hole.
+/// cores (plain scoped threads, interleaved so that costly items spread; no I/O), or on as
+/// many as [`with_build_workers`] allows. A panicking `f` (serial or in a worker) is an
+/// error with its message, never a hole.
 fn par_map_from<T: Send, F: Fn(usize) -> T + Sync>(
     n: usize,
     min_parallel: usize,
     f: F,
 ) -> Result<Vec<T>, NumericalFailure> {
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-        .clamp(1, 8);
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let cap = WORKER_CAP.with(|c| c.get());
+    let threads = if cap == 0 { cores } else { cores.min(cap) }.clamp(1, 8);
     let run = |t: usize, step: usize| (t..n).step_by(step).map(&f).collect::<Vec<_>>();
     if threads == 1 || n < min_parallel.max(2) {
         return std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(0, 1)))
@@ -270,6 +286,37 @@ mod par_map_tests {
             let r = par_map(n, |i| if i == n / 2 { panic!("worker boom at {i}") } else { i });
             assert_eq!(r, Err(NumericalFailure::Panicked(format!("worker boom at {}", n / 2))));
         }
+    }
+
+    #[test]
+    fn a_worker_cap_limits_the_threads_and_changes_no_bit_of_the_table() {
+        let ids = |n| {
+            let seen = std::sync::Mutex::new(std::collections::HashSet::new());
+            par_map(n, |_| {
+                seen.lock().unwrap().insert(std::thread::current().id());
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            })
+            .unwrap();
+            seen.into_inner().unwrap()
+        };
+        let caller = std::thread::current().id();
+        // capped at 1: every item on the calling thread, none on a worker
+        let one = with_build_workers(1, || ids(64));
+        assert_eq!(one.into_iter().collect::<Vec<_>>(), vec![caller]);
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if cores >= 2 {
+            // uncapped (and the cap restored after the call): one worker per core, up to 8
+            assert_eq!(ids(64).len(), cores.min(8));
+        }
+        // the same geometry built with one worker and with all: the same table, bit for bit
+        let p = ModelParams::smooth();
+        let key = [7u8; 32];
+        let all = Model::new(&p).unwrap().table_image(&key).unwrap();
+        let single = with_build_workers(1, || Model::new(&p))
+            .unwrap()
+            .table_image(&key)
+            .unwrap();
+        assert!(all == single, "tables differ with the worker count");
     }
 
     #[test]

@@ -24,6 +24,7 @@ pub use crate::core::diagnostics;
 
 use crate::cache::{self, TableCache};
 use crate::core::machine::{Action, Answer, BuildRequest, Built, Event, KinSample, Level, NodeCore};
+use crate::core::BuildPriority;
 use crate::cycle::Input;
 use crate::model::Model;
 use crate::msgs::{
@@ -190,29 +191,44 @@ impl Log {
     }
 }
 
+/// Lowers the calling thread (and the threads it starts later) to `p`. Best effort: a refusal
+/// leaves the build at the process's priority.
+fn lower_this_thread(p: BuildPriority) {
+    match p {
+        BuildPriority::Idle => {
+            let param = libc::sched_param { sched_priority: 0 };
+            // SAFETY: pid 0 is the calling thread; `param` outlives the call.
+            unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) };
+        }
+        BuildPriority::Nice(n) => {
+            // SAFETY: setpriority on this thread's own id; no memory is touched.
+            unsafe { libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, n) };
+        }
+    }
+}
+
 /// A finished build and the model cache's warnings for the log.
 pub(crate) type BuildDone = (Built, Vec<String>);
 
-/// Runs a build on a thread of its own below the prediction path's priority (nice 10; the
-/// model's own worker threads inherit it), through the model cache, and sends the result
-/// back.
+/// Runs a runtime rebuild on a thread of its own, below the prediction path's priority (nice
+/// 10; the model's own worker threads inherit it) and on all cores but one (at least one
+/// worker, [`crate::model::with_build_workers`]), through the model cache, and sends the
+/// result back. The free core is what keeps the predictions' p99 (`benches/node_latency.rs
+/// --rebuild`: with a worker on every core of a 2-core machine the p99 during rebuilds was
+/// 5-8x the p99 at rest whatever the nice value or `SCHED_IDLE`; with one core left free,
+/// 0.6x). `FLIPPER_LIFT_BUILD_WORKERS` overrides the worker count, for that bench.
 fn spawn_build(req: BuildRequest, cache: Option<TableCache>, tx: tokio::sync::mpsc::UnboundedSender<BuildDone>) {
     let generation = req.generation;
     let back = tx.clone();
     let spawned = std::thread::Builder::new().name("model-build".into()).spawn(move || {
-        // SAFETY: setpriority on this thread's own id; no memory is touched.
-        unsafe {
-            libc::setpriority(
-                libc::PRIO_PROCESS,
-                libc::gettid() as libc::id_t,
-                crate::core::build_nice(),
-            );
-        }
+        lower_this_thread(crate::core::build_priority(BuildPriority::Nice(10)));
         let mut warnings = Vec::new();
-        let built = req.run_with(|p| {
-            let (m, report) = cache::build(cache.as_ref(), p)?;
-            warnings = report.map(|r| r.warnings()).unwrap_or_default();
-            Ok(m)
+        let built = crate::model::with_build_workers(crate::core::rebuild_workers(), || {
+            req.run_with(|p| {
+                let (m, report) = cache::build(cache.as_ref(), p)?;
+                warnings = report.map(|r| r.warnings()).unwrap_or_default();
+                Ok(m)
+            })
         });
         let _ = tx.send((built, warnings));
     });
