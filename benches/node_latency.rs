@@ -32,7 +32,7 @@ use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 // ros2-client is built with both backends: the DDS entities are under `dds`
 use ros2_client::dds::{Context, Node, Publisher, Subscription};
 use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -46,14 +46,6 @@ const SOAK_STEP: f64 = 1e-7;
 
 #[path = "../tests/common/mod.rs"]
 mod common;
-
-fn isolated() -> bool {
-    let text = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
-    text.lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next().map(str::trim))
-        .all(|i| i == "lo")
-}
 
 fn qos(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
@@ -119,22 +111,6 @@ fn relay(domain: u16) {
             }
         }
     });
-}
-
-struct Proc(Child);
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = Command::new("kill").arg("-TERM").arg(self.0.id().to_string()).status();
-        let t0 = Instant::now();
-        while t0.elapsed() < Duration::from_secs(3) {
-            if let Ok(Some(_)) = self.0.try_wait() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
 }
 
 fn rss_kib(pid: u32) -> (u64, u64) {
@@ -293,17 +269,17 @@ fn report(name: &str, r: &mut Run) -> (f64, f64) {
 }
 
 /// Starts the node on `domain` with `-p` assignments `params`.
-fn start_node(domain: u16, params: &[&str]) -> Proc {
+fn start_node(domain: u16, params: &[&str]) -> common::Proc {
     start_node_env(domain, params, &[])
 }
 
 /// [`start_node`] with extra environment variables.
-fn start_node_env(domain: u16, params: &[&str], env: &[(&str, String)]) -> Proc {
+fn start_node_env(domain: u16, params: &[&str], env: &[(&str, String)]) -> common::Proc {
     let mut args = vec!["node", "--ros-args"];
     for p in params {
         args.extend(["-p", p]);
     }
-    Proc(
+    common::Proc(
         Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
             .args(&args)
             .env("ROS_DOMAIN_ID", domain.to_string())
@@ -467,7 +443,7 @@ fn main() {
         relay(d);
         return;
     }
-    if !isolated() {
+    if !common::is_isolated() {
         eprintln!(
             "node_latency: refusing to run: DDS multicasts on every interface and this network \
              namespace has more than loopback. Run it as\n  ../shared/bin/isolated cargo bench --bench node_latency\n\
@@ -511,7 +487,7 @@ fn main() {
     );
 
     let start_relay = |domain: u16| {
-        Proc(
+        common::Proc(
             Command::new(&me)
                 .args(["--relay", &domain.to_string()])
                 .stdout(Stdio::null())

@@ -29,7 +29,7 @@
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, ChildStdout, Command, Stdio};
+use std::process::{ChildStdout, Command, Stdio};
 use std::sync::mpsc::{channel, Receiver};
 use std::time::Duration;
 
@@ -42,23 +42,6 @@ fn mono_ns() -> i64 {
     // SAFETY: clock_gettime writes the timespec it is given and nothing else.
     unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
     ts.tv_sec * 1_000_000_000 + ts.tv_nsec
-}
-
-/// A child process: SIGTERM on drop, SIGKILL after 3 s.
-struct Proc(Child);
-impl Drop for Proc {
-    fn drop(&mut self) {
-        // SAFETY: kill(2) on our own child's pid.
-        unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
-        for _ in 0..150 {
-            if let Ok(Some(_)) = self.0.try_wait() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
 }
 
 /// Every line of `r` with the monotonic time it was read.
@@ -97,7 +80,7 @@ fn json_t(line: &str) -> i64 {
     v["t"].as_i64().expect("t")
 }
 
-fn peer(domain: u16, args: &[&str]) -> (Proc, Receiver<(i64, String)>) {
+fn peer(domain: u16, args: &[&str]) -> (common::Proc, Receiver<(i64, String)>) {
     let mut c = common::python();
     c.arg(common::peer_script("startup_peer.py"))
         .args(args)
@@ -106,7 +89,7 @@ fn peer(domain: u16, args: &[&str]) -> (Proc, Receiver<(i64, String)>) {
         .stderr(Stdio::null());
     let mut child = c.spawn().expect("start the rclpy peer");
     let out: ChildStdout = child.stdout.take().expect("stdout");
-    (Proc(child), lines(out))
+    (common::Proc(child), lines(out))
 }
 
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -178,7 +161,7 @@ fn run_once(subject: Subject, domain: u16, cache: &Path, age: Duration, stats: &
                 .stderr(Stdio::piped());
             let mut child = c.spawn().expect("start the node");
             let err = child.stderr.take().expect("stderr");
-            (Proc(child), lines(err), " ready on domain")
+            (common::Proc(child), lines(err), " ready on domain")
         }
     };
     let first = wait_for(&ctl, "\"first\"", Duration::from_secs(30)).expect("first prediction");

@@ -20,31 +20,16 @@ use futures::StreamExt;
 use ros2_client::dds::{Context, Node, Publisher, Subscription};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::time::{Duration, Instant};
 use zenoh::Wait;
 
-fn isolated() -> bool {
-    let text = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
-    text.lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next().map(str::trim))
-        .all(|i| i == "lo")
-}
+#[path = "../tests/common/mod.rs"]
+mod common;
 
-struct Proc(Child);
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = Command::new("kill").arg("-TERM").arg(self.0.id().to_string()).status();
-        std::thread::sleep(Duration::from_millis(300));
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn start_node(domain: u16, envs: &[(&str, &str)]) -> Proc {
-    Proc(
+fn start_node(domain: u16, envs: &[(&str, &str)]) -> common::Proc {
+    common::Proc(
         Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
             .args(["node", "--ros-args", "-p", "inputs.timeout:=100.0"])
             .env("ROS_DOMAIN_ID", domain.to_string())
@@ -218,7 +203,7 @@ fn zenoh(domain: u16, s: zenoh::Session, node_connect: &str, n: usize) -> Vec<f6
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    if !isolated() {
+    if !common::is_isolated() {
         eprintln!(
             "zenoh_latency: refusing to run outside a loopback-only network namespace \
              (../shared/bin/isolated cargo bench --offline --bench zenoh_latency)"

@@ -287,3 +287,85 @@ fn stale_inputs_peer_to_peer_without_a_router() {
         assert!(msg.status_text.contains("flow_speed"), "{l}");
     }
 }
+
+#[test]
+fn wrench_diagnostics_and_a_remapped_topic_through_a_second_router() {
+    assert_isolated();
+    let d = unique_domain_id(BASE);
+    // a router on another port, reached through ZENOH_CONFIG_OVERRIDE (the first test's
+    // router holds 7447); the prediction topic remapped, the frame set
+    let ep = "tcp/127.0.0.1:7461";
+    let _r = router(d, 7461);
+    let override_ = format!("connect/endpoints=[\"{ep}\"]");
+    let n = zenoh_node(
+        d,
+        &[
+            "-r",
+            "lift_prediction:=port/lift_prediction",
+            "-p",
+            "output.frame_id:=fin",
+        ],
+        &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())],
+    );
+    let log = n.log_text();
+    assert!(log.contains("routers 1"), "{log}");
+    let inputs = "2.6,0.2;2.6,-0.2;1.0,0.35";
+    let lines = run_peer(
+        "zenoh_peer.py",
+        d,
+        &["outputs", ep, "client", "/port/lift_prediction", inputs],
+        Duration::from_secs(120),
+    );
+    let m = default_model();
+    let ws: Vec<&Value> = lines.iter().filter(|l| l["kind"] == "wrench").collect();
+    assert_eq!(ws.len(), 3, "{lines:?}");
+    let wrench_key = format!(
+        "{d}/wrench/geometry_msgs::msg::dds_::WrenchStamped_/{}",
+        rosidl_hash("geometry_msgs", "msg", "WrenchStamped")
+    );
+    for w in ws {
+        let (u, a) = (f(&w["input"][0]), f(&w["input"][1]));
+        let msg = to_prediction(&w["msg"]);
+        // the prediction came on the remapped key (the peer subscribed to it only)
+        assert_matches_library(&msg, m);
+        assert_eq!(msg.header.frame_id, "fin");
+        assert_eq!(w["frame_id"], "fin", "{w}");
+        assert_eq!(w["count_same_stamp"], 1, "one wrench per prediction: {w}");
+        assert_eq!(w["key"], wrench_key.as_str(), "{w}");
+        // MODEL.md §10 written out from the library's lift and drag (free mount: no torque);
+        // same binary code on the same inputs, so equal to rounding
+        let e = m.evaluate(u, a).unwrap();
+        let fx = e.lift * a.sin() - e.drag * a.cos();
+        let fy = e.lift * a.cos() + e.drag * a.sin();
+        let force: Vec<f64> = (0..3).map(|i| f(&w["force"][i])).collect();
+        assert!(
+            close(force[0], fx, 1e-9) && close(force[1], fy, 1e-9) && force[2] == 0.0,
+            "{w}: F vs ({fx}, {fy}, 0)"
+        );
+        assert_eq!(force[1].signum(), a.signum(), "{w}");
+        let torque: Vec<f64> = (0..3).map(|i| f(&w["torque"][i])).collect();
+        assert_eq!(torque, [0.0, 0.0, 0.0], "{w}");
+    }
+    // diagnostics at 1 Hz on rmw_zenoh's key, with the DDS node's status name and values:
+    // the peer's input publishers (declared by their liveliness tokens) counted as matched,
+    // and OK while inputs are fresh
+    let diag_key = format!(
+        "{d}/diagnostics/diagnostic_msgs::msg::dds_::DiagnosticArray_/{}",
+        rosidl_hash("diagnostic_msgs", "msg", "DiagnosticArray")
+    );
+    let ds: Vec<&Value> = lines.iter().filter(|l| l["kind"] == "diagnostics").collect();
+    assert!(ds.len() >= 2, "diagnostics at 1 Hz over > 2 s: {lines:?}");
+    let mut ok = 0;
+    for dl in &ds {
+        assert_eq!(dl["key"], diag_key.as_str(), "{dl}");
+        let st = &dl["status"][0];
+        assert_eq!(st["name"], "/flipper_lift: lift prediction", "{st}");
+        assert_eq!(st["hardware_id"], "/flipper_lift", "{st}");
+        if st["level"] == 0 {
+            assert_eq!(st["values"]["flow_speed publishers matched"], "1", "{st}");
+            assert_eq!(st["values"]["angle_of_attack publishers matched"], "1", "{st}");
+            ok += 1;
+        }
+    }
+    assert!(ok >= 1, "an OK status while inputs were fresh: {ds:?}");
+}

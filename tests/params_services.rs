@@ -1,5 +1,5 @@
 //! Double-array parameters through the running node's parameter services and
-//! `/parameter_events`, with an rclpy client (`tests/peers/params_array_peer.py`): describe
+//! `/parameter_events`, with an rclpy client (`tests/peers/params_services_peer.py`): describe
 //! (type 8, element range), set atomically, get back, refusal naming the parameter, and the
 //! event carrying the array. Expected values are the ones written here by hand.
 //! Run inside `../shared/bin/isolated` with `FLIPPER_LIFT_PEERS` set.
@@ -22,7 +22,12 @@ fn double_arrays_through_the_parameter_services_and_events() {
     assert_isolated();
     let d = unique_domain_id(BASE);
     let _n = NodeProc::start(d, &[]);
-    let lines = run_peer("params_array_peer.py", d, &["/flipper_lift"], Duration::from_secs(120));
+    let lines = run_peer(
+        "params_services_peer.py",
+        d,
+        &["arrays", "/flipper_lift"],
+        Duration::from_secs(120),
+    );
     let get = |k: &str| {
         lines
             .iter()
@@ -128,7 +133,12 @@ fn geometries_over_the_build_budget_are_refused_through_set_parameters() {
     assert_isolated();
     let d = unique_domain_id(BASE);
     let _n = NodeProc::start(d, &[]);
-    let lines = run_peer("params_budget_peer.py", d, &["/flipper_lift"], Duration::from_secs(180));
+    let lines = run_peer(
+        "params_services_peer.py",
+        d,
+        &["budget", "/flipper_lift"],
+        Duration::from_secs(180),
+    );
     let sets: Vec<&Value> = lines.iter().filter(|l| l["kind"] == "set").collect();
     assert_eq!(sets.len(), 3, "{lines:?}");
     for s in sets {

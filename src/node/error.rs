@@ -18,6 +18,10 @@ pub enum NodeError {
     /// An environment variable with a value the node cannot use.
     #[error("{0}")]
     Env(String),
+    /// The first model's build thread ended without sending a model or an error (it
+    /// panicked outside the build's own panic guard).
+    #[error("the model build thread ended without a model")]
+    BuildThreadLost,
     #[error("{what}: {source}")]
     Io { what: &'static str, source: std::io::Error },
     /// The middleware refused an entity or a session (DDS or Zenoh), with its own words.

@@ -283,7 +283,7 @@ impl FirstBuild {
         };
         let (built, took) = match waited {
             Ok(Ok(r)) => r,
-            Ok(Err(_)) => return Err(NodeError::Env("the model build thread ended without a model".into())),
+            Ok(Err(_)) => return Err(NodeError::BuildThreadLost),
             Err(sig) => {
                 log(Level::Info, &format!("{sig}: shutting down before the model was ready"));
                 return Ok(None);

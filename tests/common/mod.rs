@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Child, Command};
 use std::sync::atomic::{AtomicU16, Ordering};
 
 /// The repository root.
@@ -123,6 +123,24 @@ pub fn assert_isolated() {
         "DDS tests must run in a loopback-only network namespace (found interfaces {ifaces:?}); \
          use scripts/test-all.sh or ../shared/bin/isolated"
     );
+}
+
+/// A child process (the node, a peer) of a bench: SIGTERM on drop, SIGKILL if it has not
+/// exited 3 s later.
+pub struct Proc(pub Child);
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        let _ = Command::new("kill").arg("-TERM").arg(self.0.id().to_string()).status();
+        for _ in 0..150 {
+            if let Ok(Some(_)) = self.0.try_wait() {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
 }
 
 /// A fresh temporary directory under the target dir (kept on failure for inspection).

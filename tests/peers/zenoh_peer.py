@@ -13,6 +13,12 @@ venv and msgs-install), not from project code.
       GAP seconds later (default 0), A on angle_of_attack, each with the 33-byte attachment,
       and prints the prediction that follows A: {"kind": "prediction", "input": [U, A],
       "msg": {...}, "key": ..., "attachment": [len, seq]}
+  zenoh_peer.py outputs ENDPOINT MODE TOPIC "U,A;..."
+      per pair publishes U and A, prints the prediction on TOPIC for it and the wrench of the
+      same stamp: {"kind": "wrench", "input", "msg", "frame_id", "stamp_ns", "force", "torque",
+      "count_same_stamp", "key"}; then inputs at 20 Hz for 2.5 s and every diagnostics message
+      received: {"kind": "diagnostics", "key", "status": [{"name", "level", "message",
+      "hardware_id", "values": {...}}]}
   zenoh_peer.py curve ENDPOINT MODE
       a late joiner: an advanced subscriber with history on lift_curve; prints {"kind": "curve", ...}
   zenoh_peer.py params ENDPOINT MODE NODE
@@ -131,15 +137,18 @@ def own_token(s, kind, topic, pkg, ty, qos):
 
 
 class Predictions:
-    def __init__(self, s, ts):
+    """Every message on a topic (default lift_prediction), decoded, with its key, attachment
+    length and sequence number, and the time it came."""
+
+    def __init__(self, s, ts, topic="/lift_prediction", pkg="flipper_lift_msgs", ty="LiftPrediction"):
         self.ts = ts
+        self.type = f"{pkg}/msg/{ty}"
         self.cv = threading.Condition()
         self.items = []
-        self.sub = s.declare_subscriber(key("/lift_prediction", "flipper_lift_msgs", "msg", "LiftPrediction"),
-                                        self.on)
+        self.sub = s.declare_subscriber(key(topic, pkg, "msg", ty), self.on)
 
     def on(self, sample):
-        m = self.ts.deserialize_cdr(bytes(sample.payload.to_bytes()), "flipper_lift_msgs/msg/LiftPrediction")
+        m = self.ts.deserialize_cdr(bytes(sample.payload.to_bytes()), self.type)
         a = bytes(sample.attachment.to_bytes()) if sample.attachment is not None else b""
         seq = struct.unpack("<q", a[:8])[0] if len(a) >= 8 else None
         with self.cv:
@@ -203,6 +212,60 @@ def predict(endpoint, mode, pairs, gap=0.0):
             n += 1
         m, k, att, _ = got
         out(kind="prediction", input=[num(u), num(a)], msg=pred_dict(m), key=k, attachment=att)
+
+
+def outputs(endpoint, mode, topic, pairs):
+    """Per pair, the prediction on `topic` (remapped or not) and the wrench with its stamp;
+    then the first diagnostics message."""
+    ts = typestore()
+    s = session(endpoint, mode)
+    preds = Predictions(s, ts, topic)
+    wrenches = Predictions(s, ts, "/wrench", "geometry_msgs", "WrenchStamped")
+    diags = Predictions(s, ts, "/diagnostics", "diagnostic_msgs", "DiagnosticArray")
+    put = float_publishers(s, ts)
+    wait_tokens(s, ["%flow_speed/std_msgs::msg::dds_::Float64_/", "%" + topic.strip("/").replace("/", "%") + "/",
+                    "%wrench/"])
+    time.sleep(1.0)
+    stamp = lambda h: h.stamp.sec * 10**9 + h.stamp.nanosec  # noqa: E731
+    for pair in pairs.split(";"):
+        u, a = (float(x) for x in pair.split(","))
+        put("flow_speed", u)
+        put("angle_of_attack", a)
+        deadline = time.time() + 10.0
+        found = None
+        while found is None and time.time() < deadline:
+            with preds.cv:
+                ms = [m for (m, *_r) in preds.items if m.flow_speed == u and m.angle_of_attack == a]
+            with wrenches.cv:
+                ws = list(wrenches.items)
+            for m in ms:
+                same = [w for w in ws if stamp(w[0].header) == stamp(m.header)]
+                if same:
+                    found = (m, same)
+                    break
+            time.sleep(0.02)
+        if found is None:
+            raise SystemExit(f"no prediction and wrench for ({u}, {a})")
+        m, same = found
+        w, wkey = same[0][0], same[0][1]
+        f, t = w.wrench.force, w.wrench.torque
+        out(kind="wrench", input=[num(u), num(a)], msg=pred_dict(m), frame_id=w.header.frame_id,
+            stamp_ns=stamp(w.header), force=[f.x, f.y, f.z], torque=[t.x, t.y, t.z],
+            count_same_stamp=len(same), key=wkey)
+    # inputs at 20 Hz for 2.5 s (fresh inputs: the status can be OK), then every diagnostics
+    # message received since the start
+    for i in range(50):
+        put("flow_speed", 2.0)
+        put("angle_of_attack", 0.1)
+        time.sleep(0.05)
+    with diags.cv:
+        got = list(diags.items)
+    if not got:
+        raise SystemExit("no diagnostics")
+    for d, dkey, *_r in got:
+        out(kind="diagnostics", key=dkey, status=[
+            dict(name=st.name, level=int(st.level), message=st.message, hardware_id=st.hardware_id,
+                 values={kv.key: kv.value for kv in st.values}) for st in d.status])
 
 
 def curve(endpoint, mode):
@@ -306,6 +369,8 @@ def main():
     endpoint, mode = sys.argv[2], sys.argv[3]
     if cmd == "predict":
         predict(endpoint, mode, sys.argv[4], float(sys.argv[5]) if len(sys.argv) > 5 else 0.0)
+    elif cmd == "outputs":
+        outputs(endpoint, mode, sys.argv[4], sys.argv[5])
     elif cmd == "curve":
         curve(endpoint, mode)
     elif cmd == "params":
