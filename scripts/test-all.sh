@@ -61,7 +61,7 @@ fi
 
 bash scripts/setup-peers.sh
 list=target/test-all-executables.txt
-cargo test --no-run --all-targets --message-format=json-render-diagnostics |
+cargo test --no-run --all-targets --timings --message-format=json-render-diagnostics |
   python3 -c '
 import json, sys
 for line in sys.stdin:
