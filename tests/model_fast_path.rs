@@ -170,17 +170,52 @@ fn fast_path_matches_direct_rectangular_span_bumps() {
     // issue 8: the tubercled rectangular hydrofoil (λ_b = 0.5 c0, η = 0.06). C_L, stall
     // fraction and C_D meet the issue over the whole range since the branches next to a
     // break are sampled densely towards it and interpolated in ln of the distance (breaks.rs;
-    // before: 5.6e-4, 1.9e-3, 1.7e-5 below 0.25 m/s). Measured (2026-12-15): below 0.25 m/s
-    // 1.8e-5, 8.9e-5, 8.4e-7; from 0.25 m/s 5.8e-6, 2.8e-5, 1.3e-7 and the derived angles
-    // 1.0e-3° (α_CLmax was 0.0117° off at 2.6 m/s, a near-tie of C_L maxima; see SMOOTH_CL).
-    // NOT meeting the issue: below 0.25 m/s α_onset is 0.030° off at 0.061 m/s. There the
-    // wing is partly stalled at α = 0 (α_onset ≈ −0.95°) and α_onset(U) is a sawtooth: it
-    // jumps by 0.025–0.03° each time one of the 70 mm stations leaves the stalled-at-α = 0
-    // state (two jumps within one sub-step of the derived-angle grid at 0.060 m/s), which
-    // no interpolation in speed follows; the table's own sub-node values agree with the
-    // direct ones to 1e-4°. Bounded here so a regression shows; reported as open.
+    // before: 5.6e-4, 1.9e-3, 1.7e-5 below 0.25 m/s). Below 0.25 m/s the wing is partly
+    // stalled at α = 0 (α_onset ≈ −0.95°) and α_onset(U) is a sawtooth: it jumps by
+    // 0.025–0.03° each time one of the 70 mm stations leaves the stalled-at-α = 0 state.
+    // Until 2026-12-15 the derived-angle grid was interpolated in speed across those jumps
+    // (α_onset 0.030° off at 0.061 m/s); now it is interpolated piecewise between the
+    // switches of the overrides (src/model/levels.rs). Measured (2026-12-15): below
+    // 0.25 m/s 1.8e-5 in C_L, 8.9e-5 in stall fraction, 9.4e-4°, 8.4e-7 in C_D; from
+    // 0.25 m/s 5.8e-6, 2.8e-5, 1.0e-3° (α_CLmax was 0.0117° off at 2.6 m/s, a near-tie of
+    // C_L maxima; see SMOOTH_CL), 1.3e-7.
     let m = Model::new(&planforms::hydrofoil()).unwrap();
-    check_split(&m, "rectangular, span bumps", 0.25, (1e-4, 0.04, 1e-5), 0.01);
+    assert!(m.table_level_pieces().0 > 0, "the sawtooth's jumps are in the table");
+    check_split(&m, "rectangular, span bumps", 0.25, (1e-4, 0.01, 1e-5), 0.01);
+}
+
+#[test]
+fn derived_angles_follow_the_sawtooth_of_the_hydrofoil_below_025() {
+    // The sawtooth of α_onset(U) below 0.25 m/s (see above) sampled densely: 24 speeds per
+    // table interval (three per derived-angle sub-step), the derived angles against the
+    // direct computation within the issue's 0.01°. The fast path jumps at the located
+    // break (bisection midpoint), the direct one at the true break: within 3e-5 of a table
+    // interval of one they can differ by a whole step; no speed here falls in such a window
+    // (the test would show it). Measured worst (2026-12-15): 9.4e-4° (before levels.rs:
+    // 0.030°).
+    let m = Model::new(&planforms::hydrofoil()).unwrap();
+    let s = m.table_speeds();
+    let mut worst: f64 = 0.0;
+    for k in 0..s.len() - 1 {
+        for q in 0..24 {
+            let u = (s[k].ln() + (q as f64 + 0.5) / 24.0 * (s[k + 1].ln() - s[k].ln())).exp();
+            if u >= 0.25 {
+                continue;
+            }
+            let d = m.curve(u, &[0.0]).unwrap().summary;
+            let f = m.evaluate(u, 0.0).unwrap().summary;
+            for (a, b) in [
+                (f.alpha_onset, d.alpha_onset),
+                (f.alpha_clmax, d.alpha_clmax),
+                (f.alpha_full, d.alpha_full),
+            ] {
+                let e = (a - b).abs().to_degrees();
+                assert!(e <= 0.01, "U = {u}: {} vs {} deg", a.to_degrees(), b.to_degrees());
+                worst = worst.max(e);
+            }
+        }
+    }
+    eprintln!("hydrofoil below 0.25 m/s, 24 speeds per interval: worst |d angle| = {worst:.2e} deg");
 }
 
 #[test]

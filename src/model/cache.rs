@@ -20,8 +20,9 @@ use sha2::{Digest, Sha256};
 
 /// The first bytes of a table file.
 const MAGIC: &[u8; 8] = b"FLTABLE\n";
-/// Version of the file layout and of the table's encoding; part of the key too.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the file layout and of the table's encoding; part of the key too (2: the
+/// piecewise derived-angle levels, levels.rs).
+pub const FORMAT_VERSION: u32 = 2;
 /// magic, format version, key, payload length, payload CRC-32.
 const HEADER: usize = 8 + 4 + 32 + 8 + 4;
 
@@ -32,6 +33,7 @@ const SOURCES: &[&str] = &[
     include_str!("breaks.rs"),
     include_str!("error.rs"),
     include_str!("joukowski.rs"),
+    include_str!("levels.rs"),
     include_str!("lift.rs"),
     include_str!("lifting_line.rs"),
     include_str!("params.rs"),
@@ -147,6 +149,9 @@ impl SpeedTable {
             || self.sub_stencil_candidates.len() != self.sub_nodes - 3
         {
             return fail("array lengths");
+        }
+        if let Err(what) = self.levels.check(self.sub_nodes) {
+            return fail(what);
         }
         if self
             .bins

@@ -10,6 +10,7 @@ pub mod cache;
 pub mod cost;
 pub mod error;
 pub mod joukowski;
+pub mod levels;
 pub mod lift;
 pub mod lifting_line;
 pub mod params;
@@ -360,6 +361,9 @@ struct SpeedTable {
     sub_candidates: Vec<(f64, f64)>,
     sub_stencil_candidates: Vec<Vec<u32>>,
     n_candidates: usize,
+    /// α_onset and α_full piecewise across the jumps of the per-cycle curve where a
+    /// sub-interval's cubic stencil crosses one (levels.rs).
+    levels: levels::Levels,
     /// Stations whose α_st breaks in speed near an interval (breaks.rs): per interval and
     /// station (index i * n_st + j) an index into `overrides`, or u32::MAX for the cubic.
     n_st: usize,
@@ -475,8 +479,65 @@ impl SpeedTable {
         (base, w, lin)
     }
 
+    /// The derived angles at node position `x` from the uniform derived-angle grid: the
+    /// levels by the cubic on the sub-nodes, C_L,max the largest interpolated candidate.
+    #[inline]
+    fn uniform_summary(&self, x: f64) -> StallSummary {
+        let (sb, sw, lw) = self.sub_weights(x);
+        let lv = &self.sub_levels[sb..sb + 4];
+        let mut best = (0.0, f64::MIN);
+        for &entry in &self.sub_stencil_candidates[sb] {
+            let c = (entry & !LINEAR) as usize;
+            let w = if entry & LINEAR == 0 { &sw } else { &lw };
+            let v = &self.sub_candidates[c * self.sub_nodes + sb..c * self.sub_nodes + sb + 4];
+            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
+            if cl > best.1 {
+                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
+            }
+        }
+        StallSummary {
+            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
+            alpha_clmax: best.0,
+            cl_max: best.1,
+            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
+        }
+    }
+
     fn speed(&self, m: usize) -> f64 {
         (self.ln_lo + self.step * m as f64).exp()
+    }
+}
+
+/// The derived values interpolated by levels.rs, from a summary.
+fn values_of(s: &StallSummary) -> levels::Values {
+    [s.alpha_onset, s.alpha_full, s.alpha_clmax, s.cl_max]
+}
+
+/// The table's per-cycle curve for levels.rs: its exact summary and the uniform path.
+struct LevelSource<'a> {
+    table: &'a SpeedTable,
+    model: &'a Model,
+}
+
+impl LevelSource<'_> {
+    /// The exact summary of the per-cycle curve at position `tt` of table interval `i`.
+    fn at(&self, i: usize, tt: f64) -> levels::Values {
+        let t = self.table;
+        let (base, w) = lagrange4(i as f64 + tt, t.nodes);
+        let cells: Vec<lift::Cell> = (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect();
+        values_of(&self.model.summary_of(&cells).0)
+    }
+}
+
+impl levels::Source for LevelSource<'_> {
+    fn exact(&self, x: f64) -> levels::Values {
+        let xn = x / SUB as f64;
+        let (i, tt) = self.table.interval(xn);
+        self.at(i, tt)
+    }
+
+    fn uniform(&self, x: f64) -> levels::Values {
+        values_of(&self.table.uniform_summary(x / SUB as f64))
     }
 }
 
@@ -526,6 +587,7 @@ impl Model {
                 sub_candidates: Vec::new(),
                 sub_stencil_candidates: Vec::new(),
                 n_candidates: 0,
+                levels: levels::Levels::default(),
                 n_st: 0,
                 over_index: Vec::new(),
                 overrides: Vec::new(),
@@ -803,6 +865,7 @@ impl Model {
             sub_candidates: Vec::new(),
             sub_stencil_candidates: Vec::new(),
             n_candidates: 0,
+            levels: levels::Levels::default(),
             n_st,
             over_index,
             overrides,
@@ -830,7 +893,7 @@ impl Model {
         let per_node = par_map(ns, |s| {
             let e = edges_at(s);
             let (summary, near) = lift::summarize(st, &e, area, onset, full);
-            ((summary.alpha_onset, summary.alpha_full), near)
+            (values_of(&summary), near)
         })?;
         let mut maxima: Vec<lift::MaxAt> = per_node.iter().flat_map(|(_, near)| near.iter().copied()).collect();
         maxima.sort();
@@ -898,10 +961,37 @@ impl Model {
                 }
             }
         }
+        let sub_values: Vec<levels::Values> = per_node.iter().map(|(v, _)| *v).collect();
         t.sub_stencil_candidates = lists;
-        t.sub_levels = per_node.into_iter().map(|(l, _)| l).collect();
+        t.sub_levels = sub_values.iter().map(|v| (v[0], v[1])).collect();
         t.sub_candidates = cand;
         t.n_candidates = maxima.len();
+        // 3. the derived values piecewise where the uniform path is not good enough: at both
+        //    sides of every switch of an override (a located break in the interval it serves:
+        //    just left of `split` and at it) and where the cubics miss (levels.rs)
+        let t_now: &SpeedTable = t;
+        let src = LevelSource {
+            table: t_now,
+            model: self,
+        };
+        let switches: Vec<(usize, f64)> = (0..t_now.nodes - 1)
+            .flat_map(|i| (0..t_now.n_st).map(move |j| (i, j)))
+            .filter_map(|(i, j)| t_now.override_of(i, j).map(|o| (i, o.split)))
+            .filter(|&(_, split)| split > 0.0 && split < 1.0)
+            .collect();
+        let jumps = par_map(switches.len(), |q| {
+            let (i, split) = switches[q];
+            levels::Knot {
+                x: (i as f64 + split) * SUB as f64,
+                split,
+                // the largest position below split: every override there takes its left part
+                left: src.at(i, f64::from_bits(split.to_bits() - 1)),
+                right: src.at(i, split),
+            }
+        })?;
+        let map = |n: usize, f: &(dyn Fn(usize) -> levels::Values + Sync)| par_map(n, f);
+        let lv = levels::Levels::new(&sub_values, &jumps, &src, &map)?;
+        t.levels = lv;
         Ok(())
     }
 
@@ -1117,23 +1207,17 @@ impl Model {
         let x = t.pos(u);
         let (base, w) = lagrange4(x, t.nodes);
         let (i, tt) = t.interval(x);
-        let (sb, sw, lw) = t.sub_weights(x);
-        let lv = &t.sub_levels[sb..sb + 4];
-        let mut best = (0.0, f64::MIN);
-        for &entry in &t.sub_stencil_candidates[sb] {
-            let c = (entry & !LINEAR) as usize;
-            let w = if entry & LINEAR == 0 { &sw } else { &lw };
-            let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
-            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
-            if cl > best.1 {
-                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
-            }
-        }
-        let summary = StallSummary {
-            alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
-            alpha_clmax: best.0,
-            cl_max: best.1,
-            alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
+        // the sub-interval of x: piecewise where the uniform path is not good enough
+        let xs = x * SUB as f64;
+        let k = (xs.floor() as isize).clamp(0, t.sub_nodes as isize - 2) as usize;
+        let summary = match t.levels.eval(k, xs - k as f64, tt) {
+            Some(v) => StallSummary {
+                alpha_onset: v[0],
+                alpha_full: v[1],
+                alpha_clmax: v[2],
+                cl_max: v[3],
+            },
+            None => t.uniform_summary(x),
         };
         SpeedPoint {
             flow_speed,
@@ -1317,6 +1401,12 @@ impl Model {
     /// the (interval, station) pairs interpolated one-sidedly because of them.
     pub fn table_breaks(&self) -> (usize, usize) {
         (self.table.n_breaks, self.table.overrides.len())
+    }
+
+    /// Number of derived-angle sub-intervals interpolated piecewise across jumps of the
+    /// per-cycle curve (diagnostics, levels.rs).
+    pub fn table_level_pieces(&self) -> (usize, usize) {
+        self.table.levels.piecewise()
     }
 
     /// Sizes of the per-stencil candidate lists (diagnostics).
