@@ -1,35 +1,33 @@
-//! The derived angles of the per-cycle path (α_onset, α_full, α_CLmax and C_L,max) across
-//! the jumps and steep stretches of its curve in speed.
+//! The levels α_onset and α_full of the per-cycle path across the jumps and steep stretches
+//! of its curve in speed.
 //!
 //! The speed table's α_st of a station jumps where a break was located (breaks.rs: the
 //! override switches branches at its `split`); the per-cycle curve, and with it the derived
-//! angles, jumps there too. Where the wing is partly stalled at α = 0 (small chords, low
+//! angles, jump there too. Where the wing is partly stalled at α = 0 (small chords, low
 //! speed) α_onset(U) is a sawtooth: it steps by a few hundredths of a degree each time one
 //! more station leaves the stalled-at-α = 0 state, and between steps it follows the steep
 //! τ^{1/4} rise of the branches next to the breaks. A cubic in ln U through the uniform
 //! derived-angle sub-nodes across such a step missed it by up to the step (0.030° on the
-//! rectangular tubercled hydrofoil at 0.061 m/s; 0.021° in α_onset and 0.028° in α_CLmax
-//! between the test's speeds).
+//! rectangular tubercled hydrofoil at 0.061 m/s, 0.021° between the test's speeds).
 //!
-//! Here a sub-interval of the derived-angle grid is interpolated piecewise where its uniform
-//! path is not good enough: where its cubic stencil crosses a switch of an override that
-//! changes a derived value, or where the uniform path (cubics, candidate maxima) errs by
-//! more than [`TOL_ANGLE`] / [`TOL_CL`] at check points against the per-cycle curve's own
-//! exact summary. Knots: the sub-nodes, every switch (a knot with two values: the summary
-//! just left of `split`, left branches, and at it, as the override evaluates `t ≥ split`),
-//! and points added by bisection where the interpolant errs at the thirds of a gap (down to
-//! [`MIN_GAP`] of a sub-step). Between two switches each value is interpolated by 4-point
-//! Lagrange over the knots of that piece only, centred on the gap served and shifted inwards
-//! at the piece's ends (fewer than four knots in a piece: all of them). At every knot (the
-//! table nodes among them) and on both sides of every switch the interpolant passes through
-//! the exact value. Not followed: a jump of α_CLmax where the largest C_L moves from one
-//! local maximum to another (no switch of an override), inside the [`MIN_GAP`] window the
-//! bisection stops at.
+//! Here a sub-interval of the derived-angle grid is interpolated piecewise where its cubic
+//! stencil crosses a switch of an override that changes a level. Knots: the sub-nodes,
+//! every such switch (a knot with two values: the levels just left of `split`, left
+//! branches, and at it, as the override evaluates `t ≥ split`), and, inside those
+//! sub-intervals, points added by bisection where the interpolant misses the exact levels
+//! of the per-cycle curve ([`lift::levels_of`](super::lift::levels_of)) by more than
+//! [`TOL_ANGLE`] at the thirds of a gap (down to [`MIN_GAP`] of a sub-step: the steep
+//! branch just after a break). Between two switches each level is interpolated by 4-point
+//! Lagrange over the knots of that piece only, centred on the gap served and shifted
+//! inwards at the piece's ends (fewer than four knots in a piece: all of them). At every
+//! knot (the table nodes among them) and on both sides of every switch the interpolant
+//! passes through the exact value. α_CLmax and C_L,max keep the candidate maxima of the
+//! uniform grid (mod.rs).
 
 use super::{NumericalFailure, SUB};
 
-/// Values interpolated: α_onset, α_full, α_CLmax (rad), C_L,max.
-pub type Values = [f64; 4];
+/// Values interpolated: α_onset, α_full (rad).
+pub type Values = [f64; 2];
 
 /// Knots closer than this (sub-steps) count as one point: a sub-node that close to a switch
 /// is represented by the switch's value on its side.
@@ -39,19 +37,17 @@ const SAME: f64 = 1e-9;
 /// derived values; the piece's stencils would only be one-sided for nothing).
 const NO_JUMP: f64 = 1e-12;
 
-/// Target of the piecewise interpolation in the angles, rad (1e-3°: a tenth of the issue's
-/// 0.01°, the rest left to the table's own error against the direct computation).
+/// Target of the piecewise interpolation, rad (1e-3°: a tenth of the 0.01°, the
+/// rest left to the table's own error against the direct computation).
 pub const TOL_ANGLE: f64 = 1.75e-5;
-/// Target in C_L,max.
-pub const TOL_CL: f64 = 1e-6;
 
 /// The smallest gap (sub-steps) the bisection splits: 2⁻⁸ of a sub-step, 5e-4 of a table
 /// interval (about eight times the located breaks' own uncertainty).
 pub const MIN_GAP: f64 = 1.0 / 256.0;
 
 /// Whether `a` and `b` differ by more than the targets.
-fn differ(a: &Values, b: &Values, tol_angle: f64, tol_cl: f64) -> bool {
-    (0..3).any(|n| (a[n] - b[n]).abs() > tol_angle) || (a[3] - b[3]).abs() > tol_cl
+fn differ(a: &Values, b: &Values, tol: f64) -> bool {
+    (0..2).any(|n| (a[n] - b[n]).abs() > tol)
 }
 
 /// One knot: at sub-step position `x` (global), the values just left of it and at it (the
@@ -90,12 +86,12 @@ impl Segment {
             end,
             n: n as u8,
             x: [0.0; 4],
-            v: [[0.0; 4]; 4],
+            v: [[0.0; 2]; 4],
         };
         for i in 0..n {
             seg.x[i] = st[i].0;
             let den: f64 = (0..n).filter(|&q| q != i).map(|q| st[i].0 - st[q].0).product();
-            for c in 0..4 {
+            for c in 0..2 {
                 seg.v[i][c] = st[i].1[c] / den;
             }
         }
@@ -105,7 +101,7 @@ impl Segment {
     #[inline]
     fn eval(&self, p: f64) -> Values {
         let n = self.n as usize;
-        let mut out = [0.0; 4];
+        let mut out = [0.0; 2];
         for i in 0..n {
             let mut w = 1.0;
             for k in 0..n {
@@ -128,7 +124,9 @@ fn stencil(knots: &[Knot], x: f64) -> Vec<(f64, Values)> {
     // the gap: knots[g] <= x < knots[g + 1] (a knot at x belongs to the gap it starts)
     let g = knots.partition_point(|k| k.x <= x + SAME).saturating_sub(1);
     let lo = (0..=g).rev().find(|&q| knots[q].is_jump()).unwrap_or(0);
-    let hi = (g + 1..knots.len()).find(|&q| knots[q].is_jump()).unwrap_or(knots.len() - 1);
+    let hi = (g + 1..knots.len())
+        .find(|&q| knots[q].is_jump())
+        .unwrap_or(knots.len() - 1);
     let n = (hi - lo + 1).min(4);
     let b = g.saturating_sub(1).clamp(lo, hi + 1 - n);
     (b..b + n)
@@ -142,7 +140,7 @@ fn stencil(knots: &[Knot], x: f64) -> Vec<(f64, Values)> {
 
 /// Lagrange interpolation through `st` at `x`.
 fn lagrange(st: &[(f64, Values)], x: f64) -> Values {
-    let mut out = [0.0; 4];
+    let mut out = [0.0; 2];
     for (i, (xi, vi)) in st.iter().enumerate() {
         let w: f64 = st
             .iter()
@@ -150,14 +148,14 @@ fn lagrange(st: &[(f64, Values)], x: f64) -> Values {
             .filter(|&(q, _)| q != i)
             .map(|(_, (xq, _))| (x - xq) / (xi - xq))
             .product();
-        for c in 0..4 {
+        for c in 0..2 {
             out[c] += w * vi[c];
         }
     }
     out
 }
 
-/// The piecewise derived values: per sub-interval a range of `segments` (empty: the
+/// The piecewise levels: per sub-interval a range of `segments` (empty: the
 /// uniform path).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Levels {
@@ -165,19 +163,14 @@ pub struct Levels {
     segments: Vec<Segment>,
 }
 
-/// What [`Levels::new`] needs of the table: the exact summary of the per-cycle curve at a
-/// global sub-step position (any side of a switch: positions exactly at a switch are not
-/// asked), and the uniform path's answer there.
+/// What [`Levels::new`] needs of the table: the exact levels of the per-cycle curve at a
+/// global sub-step position (never asked exactly at a switch).
 pub trait Source: Sync {
     fn exact(&self, x: f64) -> Values;
-    fn uniform(&self, x: f64) -> Values;
 }
 
 /// A parallel map over 0..n (the table build's `par_map`).
 pub type Map = dyn Fn(usize, &(dyn Fn(usize) -> Values + Sync)) -> Result<Vec<Values>, NumericalFailure>;
-
-/// Fractions of a sub-interval where the uniform path is checked.
-const CHECKS: [f64; 3] = [0.25, 0.5, 0.75];
 
 /// Rounds of bisection: MIN_GAP from a whole sub-step.
 const ROUNDS: usize = 8;
@@ -186,12 +179,7 @@ impl Levels {
     /// The piecewise values on the sub-grid `sub` (values per sub-node) with the switches
     /// `jumps` (knots with `split` set; those that change nothing are dropped).
     /// `map` runs a closure over 0..n (in parallel in the table build).
-    pub fn new<S: Source>(
-        sub: &[Values],
-        jumps: &[Knot],
-        src: &S,
-        map: &Map,
-    ) -> Result<Self, NumericalFailure> {
+    pub fn new<S: Source>(sub: &[Values], jumps: &[Knot], src: &S, map: &Map) -> Result<Self, NumericalFailure> {
         let ns = sub.len();
         let mut piece = vec![(0u32, 0u32); ns.saturating_sub(1)];
         if ns < 4 {
@@ -203,30 +191,18 @@ impl Levels {
         let mut jumps: Vec<Knot> = jumps
             .iter()
             .copied()
-            .filter(|j| differ(&j.left, &j.right, NO_JUMP, NO_JUMP))
+            .filter(|j| differ(&j.left, &j.right, NO_JUMP))
             .collect();
         jumps.sort_by(|a, b| a.x.total_cmp(&b.x));
         jumps.dedup_by(|a, b| (a.x - b.x).abs() <= SAME);
         // 1. sub-intervals whose uniform stencil sb..sb + 3 crosses a switch, (sb, sb + 3]
-        let mut flagged: Vec<bool> = (0..ns - 1)
+        let flagged: Vec<bool> = (0..ns - 1)
             .map(|k| {
                 let sb = k.saturating_sub(1).min(ns - 4);
                 let i = jumps.partition_point(|j| j.x <= sb as f64);
                 i < jumps.len() && jumps[i].x <= (sb + 3) as f64
             })
             .collect();
-        // ... or whose uniform path errs at the check points
-        let open: Vec<usize> = (0..ns - 1).filter(|&k| !flagged[k]).collect();
-        let bad = map(open.len() * CHECKS.len(), &|q| {
-            let x = open[q / CHECKS.len()] as f64 + CHECKS[q % CHECKS.len()];
-            let (e, u) = (src.exact(x), src.uniform(x));
-            [if differ(&e, &u, TOL_ANGLE, TOL_CL) { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0]
-        })?;
-        for (q, b) in bad.iter().enumerate() {
-            if b[0] > 0.0 {
-                flagged[open[q / CHECKS.len()]] = true;
-            }
-        }
         // 2. knots: sub-nodes (not within SAME of a switch) and switches
         let mut knots: Vec<Knot> = jumps.clone();
         for (s, v) in sub.iter().enumerate() {
@@ -245,44 +221,50 @@ impl Levels {
         knots.sort_by(|a, b| a.x.total_cmp(&b.x));
         // 3. bisection of the gaps inside flagged sub-intervals where the interpolant errs at
         //    the gap's thirds
+        let mut gaps: Vec<(f64, f64)> = knots
+            .windows(2)
+            .filter(|w| {
+                let k = (w[0].x + SAME).floor().max(0.0) as usize;
+                k < ns - 1 && flagged[k]
+            })
+            .map(|w| (w[0].x, w[1].x))
+            .collect();
         for _ in 0..ROUNDS {
-            let gaps: Vec<(f64, f64)> = knots
-                .windows(2)
-                .filter(|w| w[1].x - w[0].x > 2.0 * MIN_GAP * (1.0 - 1e-9))
-                .filter(|w| {
-                    let k = (w[0].x + SAME).floor().max(0.0) as usize;
-                    k < ns - 1 && flagged[k]
-                })
-                .map(|w| (w[0].x, w[1].x))
-                .collect();
+            // only gaps wide enough to split; a gap that passed is not checked again
+            gaps.retain(|g| g.1 - g.0 > 2.0 * MIN_GAP * (1.0 - 1e-9));
             if gaps.is_empty() {
                 break;
             }
             let knots_now = &knots;
+            let gaps_now = &gaps;
             let err = map(2 * gaps.len(), &|q| {
-                let (a, b) = gaps[q / 2];
+                let (a, b) = gaps_now[q / 2];
                 let x = a + (b - a) * (1 + q % 2) as f64 / 3.0;
                 let e = src.exact(x);
                 let f = lagrange(&stencil(knots_now, x), x);
-                [if differ(&e, &f, TOL_ANGLE, TOL_CL) { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0]
+                [if differ(&e, &f, TOL_ANGLE) { 1.0 } else { 0.0 }, 0.0]
             })?;
-            let split: Vec<f64> = gaps
+            let failed: Vec<(f64, f64)> = gaps
                 .iter()
                 .enumerate()
                 .filter(|&(q, _)| err[2 * q][0] > 0.0 || err[2 * q + 1][0] > 0.0)
-                .map(|(_, &(a, b))| 0.5 * (a + b))
+                .map(|(_, &g)| g)
                 .collect();
-            if split.is_empty() {
+            if failed.is_empty() {
                 break;
             }
-            let vals = map(split.len(), &|q| src.exact(split[q]))?;
-            knots.extend(split.iter().zip(vals).map(|(&x, v)| Knot {
-                x,
+            let vals = map(failed.len(), &|q| src.exact(0.5 * (failed[q].0 + failed[q].1)))?;
+            knots.extend(failed.iter().zip(vals).map(|(&(a, b), v)| Knot {
+                x: 0.5 * (a + b),
                 split: f64::NAN,
                 left: v,
                 right: v,
             }));
             knots.sort_by(|a, b| a.x.total_cmp(&b.x));
+            gaps = failed
+                .iter()
+                .flat_map(|&(a, b)| [(a, 0.5 * (a + b)), (0.5 * (a + b), b)])
+                .collect();
         }
         // 4. the segments of the flagged sub-intervals
         let mut segments = Vec::new();
@@ -339,7 +321,11 @@ impl Levels {
         if self.segments.iter().any(|s| s.n == 0 || s.n > 4) {
             return Err("level segment knots");
         }
-        if self.piece.iter().any(|&(a, b)| a > b || b as usize > self.segments.len()) {
+        if self
+            .piece
+            .iter()
+            .any(|&(a, b)| a > b || b as usize > self.segments.len())
+        {
             return Err("level segment ranges");
         }
         Ok(())
@@ -352,7 +338,7 @@ mod tests {
 
     /// A sawtooth with a steep start after each jump, as α_onset(U) of a partly stalled wing:
     /// f(x) = 0.01 sin(x/5) + Σ_jumps (3e-4 + 2e-4 (x − x_j)^{1/4}) for x ≥ x_j, in the other
-    /// values scaled copies; the uniform path is the cubic on the sub-nodes.
+    /// the other value a scaled copy; the uniform path is the cubic on the sub-nodes.
     struct Saw {
         jumps: Vec<f64>,
     }
@@ -365,21 +351,25 @@ mod tests {
                     v += 3e-4 + 2e-4 * (x - j).powf(0.25);
                 }
             }
-            [v, -v, 2.0 * v, 0.5 * v]
+            [v, -2.0 * v]
         }
         fn left(&self, x: f64) -> Values {
             self.f(x - 1e-13)
         }
     }
 
-    impl Source for Saw {
-        fn exact(&self, x: f64) -> Values {
-            self.f(x)
-        }
+    impl Saw {
+        /// The uniform cubic on the sub-nodes (what the query does outside the pieces).
         fn uniform(&self, x: f64) -> Values {
             let b = (x.floor() as usize).saturating_sub(1).min(20);
             let st: Vec<(f64, Values)> = (b..b + 4).map(|s| (s as f64, self.f(s as f64))).collect();
             lagrange(&st, x)
+        }
+    }
+
+    impl Source for Saw {
+        fn exact(&self, x: f64) -> Values {
+            self.f(x)
         }
     }
 
@@ -424,11 +414,14 @@ mod tests {
             }
             let e = saw.f(x);
             let v = at(x).unwrap_or_else(|| saw.uniform(x));
-            worst = worst.max((0..4).map(|c| (v[c] - e[c]).abs()).fold(0.0, f64::max));
+            worst = worst.max((0..2).map(|c| (v[c] - e[c]).abs()).fold(0.0, f64::max));
             worst_uniform = worst_uniform.max((saw.uniform(x)[0] - e[0]).abs());
         }
         assert!(worst <= 2.0 * TOL_ANGLE, "worst {worst}");
-        assert!(worst_uniform > 1e-4, "the uniform cubic misses the jumps: {worst_uniform}");
+        assert!(
+            worst_uniform > 1e-4,
+            "the uniform cubic misses the jumps: {worst_uniform}"
+        );
         for &x in &saw.jumps {
             let k = x.floor() as usize;
             let split = split_of(x);
@@ -437,8 +430,11 @@ mod tests {
                 .eval(k, x - k as f64, f64::from_bits(split.to_bits() - 1))
                 .expect("piecewise");
             let (er, el) = (saw.f(x), saw.left(x));
-            for c in 0..4 {
-                assert!((r[c] - er[c]).abs() <= 1e-12 && (l[c] - el[c]).abs() <= 1e-12, "jump {x}: {l:?} {r:?}");
+            for c in 0..2 {
+                assert!(
+                    (r[c] - er[c]).abs() <= 1e-12 && (l[c] - el[c]).abs() <= 1e-12,
+                    "jump {x}: {l:?} {r:?}"
+                );
             }
         }
         // exact at the sub-nodes (the table nodes among them), to rounding

@@ -353,6 +353,26 @@ pub fn summarize(
     onset: f64,
     full: f64,
 ) -> (StallSummary, Vec<MaxAt>) {
+    sweep(stations, cells, planform_area, onset, full, true)
+}
+
+/// α_onset and α_full of [`summarize`] alone (the same sweep and arithmetic, bit-identical,
+/// without the search for the maximum of C_L and stopping once both levels are found):
+/// the derived-angle knots of levels.rs.
+pub fn levels_of(stations: &[Station], cells: &[Cell], planform_area: f64, onset: f64, full: f64) -> (f64, f64) {
+    let (s, _) = sweep(stations, cells, planform_area, onset, full, false);
+    (s.alpha_onset, s.alpha_full)
+}
+
+/// The sweep of [`summarize`]; without `with_max` only the levels.
+fn sweep(
+    stations: &[Station],
+    cells: &[Cell],
+    planform_area: f64,
+    onset: f64,
+    full: f64,
+    with_max: bool,
+) -> (StallSummary, Vec<MaxAt>) {
     #[derive(Clone, Copy)]
     enum Kind {
         Enter,
@@ -431,6 +451,11 @@ pub fn summarize(
     };
     // stall fraction: Σ areas of the stalled cells plus the fractions of those in transition
     let mut area_st = 0.0;
+    // Σ areas of the cells in transition, kept for a bound: the stall fraction is at most
+    // (area_st + area_active) / A, and where that stays below a level (with a margin for
+    // the running sum's rounding) the level is not checked: the same results, fewer sums
+    let mut area_active = 0.0;
+    let slack = 1e-12 * planform_area;
     let stalled_fraction = |a: f64, area_st: f64, active: &[u32]| {
         let mut s = area_st;
         for &j in active {
@@ -453,7 +478,8 @@ pub fn summarize(
         }
         if let Some((x0, _)) = prev {
             for (slot, &target) in found.iter_mut().zip(&targets) {
-                if slot.is_none() && stalled_fraction(x, area_st, &active) >= target {
+                let reachable = (area_st + area_active + slack) / planform_area >= target;
+                if slot.is_none() && reachable && stalled_fraction(x, area_st, &active) >= target {
                     let (mut lo, mut hi) = (x0, x);
                     for _ in 0..64 {
                         let mid = 0.5 * (lo + hi);
@@ -467,8 +493,11 @@ pub fn summarize(
                 }
             }
         }
+        if !with_max && found.iter().all(Option::is_some) {
+            break;
+        }
         // the smooth piece (prev, x) with the current cells in transition: interior maximum?
-        if let Some((x0, id0)) = prev {
+        if let Some((x0, id0)) = prev.filter(|_| with_max) {
             if let Some(xv) = interior_max(x0, x, |a| slope(a, a_att, &active)) {
                 let cv = value(xv, a_att, p_st, &active);
                 let at = MaxAt::Vertex(id0, ev[i].id);
@@ -479,8 +508,12 @@ pub fn summarize(
             }
         }
         // the value at the breakpoint (C_L is continuous)
-        let cx = value(x, a_att, p_st, &active);
-        if x > 0.0 {
+        let cx = if with_max {
+            value(x, a_att, p_st, &active)
+        } else {
+            f64::MIN
+        };
+        if x > 0.0 && with_max {
             seen.push((cx, MaxAt::Breakpoint(ev[i].id)));
             if cx > best.1 {
                 best = (x, cx, MaxAt::Breakpoint(ev[i].id));
@@ -495,6 +528,7 @@ pub fn summarize(
                     a_att -= st.attached;
                     slot[e.j as usize] = active.len() as u32;
                     active.push(e.j);
+                    area_active += st.area;
                 }
                 Kind::Leave => {
                     let s = slot[e.j as usize] as usize;
@@ -504,6 +538,7 @@ pub fn summarize(
                     }
                     p_st += st.stalled;
                     area_st += st.area;
+                    area_active -= st.area;
                 }
                 Kind::Kink => {}
                 Kind::Step => {
@@ -516,7 +551,8 @@ pub fn summarize(
         }
         // a step of the stall fraction at x reaches a level exactly there
         for (slot, &target) in found.iter_mut().zip(&targets) {
-            if slot.is_none() && stalled_fraction(x, area_st, &active) >= target {
+            let reachable = (area_st + area_active + slack) / planform_area >= target;
+            if slot.is_none() && reachable && stalled_fraction(x, area_st, &active) >= target {
                 *slot = Some(x);
             }
         }
@@ -715,6 +751,12 @@ mod tests {
                 b.alpha_clmax
             );
             assert!((a.alpha_onset - b.alpha_onset).abs() < 1e-12 && (a.alpha_full - b.alpha_full).abs() < 1e-12);
+            // the levels alone (levels.rs' knots): the same sweep, the same numbers
+            let (onset, full) = levels_of(m.stations(), &e, m.planform_area(), 0.01, 0.99);
+            assert!(
+                onset == a.alpha_onset && full == a.alpha_full,
+                "eta {eta}: {onset} {full}"
+            );
             // the identity of the maximum gives back its place and value
             let (x, c) = candidate_value(m.stations(), &e, m.planform_area(), near[0]);
             assert!((x - a.alpha_clmax).abs() < 1e-9 && (c - a.cl_max).abs() < 1e-12);

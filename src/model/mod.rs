@@ -508,24 +508,22 @@ impl SpeedTable {
     }
 }
 
-/// The derived values interpolated by levels.rs, from a summary.
-fn values_of(s: &StallSummary) -> levels::Values {
-    [s.alpha_onset, s.alpha_full, s.alpha_clmax, s.cl_max]
-}
-
-/// The table's per-cycle curve for levels.rs: its exact summary and the uniform path.
+/// The table's per-cycle curve for levels.rs: its exact levels.
 struct LevelSource<'a> {
     table: &'a SpeedTable,
     model: &'a Model,
 }
 
 impl LevelSource<'_> {
-    /// The exact summary of the per-cycle curve at position `tt` of table interval `i`.
+    /// The exact levels of the per-cycle curve at position `tt` of table interval `i`.
     fn at(&self, i: usize, tt: f64) -> levels::Values {
         let t = self.table;
         let (base, w) = lagrange4(i as f64 + tt, t.nodes);
         let cells: Vec<lift::Cell> = (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect();
-        values_of(&self.model.summary_of(&cells).0)
+        let p = &self.model.params.stall;
+        let m = &self.model.wing;
+        let (onset, full) = lift::levels_of(&m.stations, &cells, m.area, p.onset_fraction, p.full_fraction);
+        [onset, full]
     }
 }
 
@@ -534,10 +532,6 @@ impl levels::Source for LevelSource<'_> {
         let xn = x / SUB as f64;
         let (i, tt) = self.table.interval(xn);
         self.at(i, tt)
-    }
-
-    fn uniform(&self, x: f64) -> levels::Values {
-        values_of(&self.table.uniform_summary(x / SUB as f64))
     }
 }
 
@@ -893,7 +887,7 @@ impl Model {
         let per_node = par_map(ns, |s| {
             let e = edges_at(s);
             let (summary, near) = lift::summarize(st, &e, area, onset, full);
-            (values_of(&summary), near)
+            ([summary.alpha_onset, summary.alpha_full], near)
         })?;
         let mut maxima: Vec<lift::MaxAt> = per_node.iter().flat_map(|(_, near)| near.iter().copied()).collect();
         maxima.sort();
@@ -966,9 +960,9 @@ impl Model {
         t.sub_levels = sub_values.iter().map(|v| (v[0], v[1])).collect();
         t.sub_candidates = cand;
         t.n_candidates = maxima.len();
-        // 3. the derived values piecewise where the uniform path is not good enough: at both
-        //    sides of every switch of an override (a located break in the interval it serves:
-        //    just left of `split` and at it) and where the cubics miss (levels.rs)
+        // 3. the levels piecewise where a sub-stencil crosses a switch of an override (a
+        //    located break in the interval it serves), with both sides of the switch (just
+        //    left of `split` and at it) as knots (levels.rs)
         let t_now: &SpeedTable = t;
         let src = LevelSource {
             table: t_now,
@@ -1210,15 +1204,10 @@ impl Model {
         // the sub-interval of x: piecewise where the uniform path is not good enough
         let xs = x * SUB as f64;
         let k = (xs.floor() as isize).clamp(0, t.sub_nodes as isize - 2) as usize;
-        let summary = match t.levels.eval(k, xs - k as f64, tt) {
-            Some(v) => StallSummary {
-                alpha_onset: v[0],
-                alpha_full: v[1],
-                alpha_clmax: v[2],
-                cl_max: v[3],
-            },
-            None => t.uniform_summary(x),
-        };
+        let mut summary = t.uniform_summary(x);
+        if let Some([onset, full]) = t.levels.eval(k, xs - k as f64, tt) {
+            (summary.alpha_onset, summary.alpha_full) = (onset, full);
+        }
         SpeedPoint {
             flow_speed,
             flags,
