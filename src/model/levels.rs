@@ -11,7 +11,11 @@
 //! rectangular tubercled hydrofoil at 0.061 m/s, 0.021° between the test's speeds).
 //!
 //! Here a sub-interval of the derived-angle grid is interpolated piecewise where its cubic
-//! stencil crosses a switch of an override that changes a level. Knots: the sub-nodes,
+//! stencil crosses a switch of an override that changes a level, or where the third
+//! difference of its sub-nodes exceeds [`SMOOTH`] (a kink or step of a level where it moves
+//! to another cell's piece of the stall-fraction curve: 0.035° in α_onset at t/c 0.2975,
+//! partly stalled at α = 0; checking the cubic against exact levels at two points per
+//! sub-interval found the same and cost a third more build time). Knots: the sub-nodes,
 //! every such switch (a knot with two values: the levels just left of `split`, left
 //! branches, and at it, as the override evaluates `t ≥ split`), and, inside those
 //! sub-intervals, points added by bisection where the interpolant misses the exact levels
@@ -169,6 +173,12 @@ pub trait Source: Sync {
     fn exact(&self, x: f64) -> Values;
 }
 
+/// Largest third difference of a level over a sub-stencil (rad) for which its uniform cubic
+/// is trusted: the cubic then departs from the chord through the middle nodes by at most
+/// ~6 % of it (6e-7 rad), as SMOOTH_ANGLE of the candidate maxima (mod.rs). Larger: the
+/// sub-interval is interpolated piecewise and bisected where it misses.
+const SMOOTH: f64 = 1e-5;
+
 /// A parallel map over 0..n (the table build's `par_map`).
 pub type Map = dyn Fn(usize, &(dyn Fn(usize) -> Values + Sync)) -> Result<Vec<Values>, NumericalFailure>;
 
@@ -196,13 +206,21 @@ impl Levels {
         jumps.sort_by(|a, b| a.x.total_cmp(&b.x));
         jumps.dedup_by(|a, b| (a.x - b.x).abs() <= SAME);
         // 1. sub-intervals whose uniform stencil sb..sb + 3 crosses a switch, (sb, sb + 3]
-        let flagged: Vec<bool> = (0..ns - 1)
+        let mut flagged: Vec<bool> = (0..ns - 1)
             .map(|k| {
                 let sb = k.saturating_sub(1).min(ns - 4);
                 let i = jumps.partition_point(|j| j.x <= sb as f64);
                 i < jumps.len() && jumps[i].x <= (sb + 3) as f64
             })
             .collect();
+        // ... or whose stencil's third difference shows a kink or step of a level that is
+        //    not at a switch (the level moving to another cell's piece of the stall-fraction
+        //    curve): no summaries needed to find them
+        for (k, f) in flagged.iter_mut().enumerate() {
+            let sb = k.saturating_sub(1).min(ns - 4);
+            let v = &sub[sb..sb + 4];
+            *f |= (0..2).any(|c| (v[3][c] - 3.0 * v[2][c] + 3.0 * v[1][c] - v[0][c]).abs() > SMOOTH);
+        }
         // 2. knots: sub-nodes (not within SAME of a switch) and switches
         let mut knots: Vec<Knot> = jumps.clone();
         for (s, v) in sub.iter().enumerate() {
@@ -337,7 +355,7 @@ mod tests {
     use super::*;
 
     /// A sawtooth with a steep start after each jump, as α_onset(U) of a partly stalled wing:
-    /// f(x) = 0.01 sin(x/5) + Σ_jumps (3e-4 + 2e-4 (x − x_j)^{1/4}) for x ≥ x_j, in the other
+    /// f(x) = 1e-3 sin(x/10) + Σ_jumps (3e-4 + 2e-4 (x − x_j)^{1/4}) for x ≥ x_j, in the other
     /// the other value a scaled copy; the uniform path is the cubic on the sub-nodes.
     struct Saw {
         jumps: Vec<f64>,
@@ -345,7 +363,7 @@ mod tests {
 
     impl Saw {
         fn f(&self, x: f64) -> Values {
-            let mut v = 0.01 * (x / 5.0).sin();
+            let mut v = 1e-3 * (x / 10.0).sin();
             for &j in &self.jumps {
                 if x >= j {
                     v += 3e-4 + 2e-4 * (x - j).powf(0.25);
@@ -358,18 +376,18 @@ mod tests {
         }
     }
 
+    impl Source for Saw {
+        fn exact(&self, x: f64) -> Values {
+            self.f(x)
+        }
+    }
+
     impl Saw {
         /// The uniform cubic on the sub-nodes (what the query does outside the pieces).
         fn uniform(&self, x: f64) -> Values {
             let b = (x.floor() as usize).saturating_sub(1).min(20);
             let st: Vec<(f64, Values)> = (b..b + 4).map(|s| (s as f64, self.f(s as f64))).collect();
             lagrange(&st, x)
-        }
-    }
-
-    impl Source for Saw {
-        fn exact(&self, x: f64) -> Values {
-            self.f(x)
         }
     }
 
