@@ -12,7 +12,17 @@
 //! found the documented tolerance exceeded (α_onset by 0.0137° at t/c 0.264, 28 stations;
 //! stall fraction by 1.6e-4 at t/c 0.277, η 0.088; and on 2026-12-15 with t/c up to 0.3:
 //! α_onset −0.177° vs −0.166° where the wing is partly stalled at α = 0, U c0/ν 3.9e5):
-//! reported to the lead, seeds in the tests branch's readme note.
+//! reported to the lead, seeds in the tests branch's readme note. On 2026-12-15 (branch
+//! fastpath2, src/model/levels.rs) the derived-angle levels became piecewise across their
+//! jumps and kinks; with the fast-path property over t/c 0.08–0.3 random search then found
+//! (a) α_onset fast −0.4734° vs direct −0.4756° (before: −0.520° vs −0.482°; t/c 0.2975,
+//! s 1.036 m, c0 0.205 m, η 0.036, k 5, 28 stations, U c0/ν 4.3e5: covered now), but still
+//! (b) C_L,max 1.0990 vs 1.0979 (t/c 0.298, c0 0.05 m, s 1.448 m, η 0.029, k 4, 60
+//! stations, U c0/ν 2.8e5; the candidate maxima, not levels.rs) and (c) α_onset −1.4971° vs
+//! −1.4846° (t/c 0.292, s 0.2 m, c0 0.355 m, η 0.082, k 10, 50 stations, U c0/ν 1e5), where
+//! the direct α_onset itself flips between −1.485° and −1.497° from one speed to the next
+//! 0.3 % away (per-station α_st switching branches faster than the speed table resolves;
+//! the table's own curve is within 3e-4° of its interpolated levels): the range stays.
 //! Properties, each against an independent reference (not the function under test):
 //! - every output finite, stall fraction in [0, 1];
 //! - stall fraction non-decreasing in |α| at fixed U (the stalled set only grows);
