@@ -467,3 +467,41 @@ mod tests {
         assert!(bad.check(25).is_err());
     }
 }
+
+#[cfg(test)]
+mod kink_tests {
+    use super::*;
+
+    /// A level with a kink away from any switch, g(x) = 1e-3 sin(x/10) + 4e-4 |x − 15.4|
+    /// (the level moving from one cell's piece of the stall-fraction curve to another's).
+    struct Kink;
+
+    impl Source for Kink {
+        fn exact(&self, x: f64) -> Values {
+            let v = 1e-3 * (x / 10.0).sin() + 4e-4 * (x - 15.4).abs();
+            [v, 0.5 * v]
+        }
+    }
+
+    #[test]
+    fn a_kink_away_from_the_switches_is_found_by_the_third_difference_and_bisected() {
+        let sub: Vec<Values> = (0..33).map(|s| Kink.exact(s as f64)).collect();
+        let serial = |n: usize, f: &(dyn Fn(usize) -> Values + Sync)| -> Result<Vec<Values>, NumericalFailure> {
+            Ok((0..n).map(f).collect())
+        };
+        let lv = Levels::new(&sub, &[], &Kink, &serial).unwrap();
+        // the cubic through a kink errs by about a quarter of the slope change times a
+        // sub-step (2e-4 here); piecewise with bisection towards it within 2 TOL_ANGLE
+        assert!(lv.piecewise().0 > 0 && lv.piecewise().0 <= 6, "{:?}", lv.piecewise());
+        let mut worst: f64 = 0.0;
+        for q in 0..=1000 {
+            // the sub-intervals whose stencils hold the kink: 14, 15, 16
+            let x = 14.0 + 2.999 * q as f64 / 1000.0;
+            let k = x.floor() as usize;
+            let v = lv.eval(k, x - k as f64, x / SUB as f64 - (k / SUB) as f64);
+            let v = v.expect("the kink's sub-intervals are piecewise");
+            worst = worst.max((v[0] - Kink.exact(x)[0]).abs());
+        }
+        assert!(worst <= 2.0 * TOL_ANGLE, "worst {worst}");
+    }
+}
