@@ -12,40 +12,16 @@ use std::time::Duration;
 
 const BASE: u16 = 210;
 
-/// The fin of the worked example: 1.2 m aft, 0.3 m to port, on the body's xy plane.
-const R: [f64; 3] = [-1.2, 0.3, 0.0];
-
-/// The expected (U, α) written out (MODEL.md §10 and issue 10), independent of
-/// src/core/inputs.rs: w = −(v + ω × r) + c in the body frame; for the neutral orientation
-/// the fin frame is the body frame turned by δ about z, so w_fin = Rz(−δ) w;
-/// U = |(w_x, w_y)|, α = atan2(w_y, −w_x).
+/// The expected (U, α): [`kinematic_flow`] at the fin's position.
 fn expected(v: [f64; 3], omega: [f64; 3], c: [f64; 3], delta: f64) -> (f64, f64) {
-    let wxr = [
-        omega[1] * R[2] - omega[2] * R[1],
-        omega[2] * R[0] - omega[0] * R[2],
-        omega[0] * R[1] - omega[1] * R[0],
-    ];
-    let w: Vec<f64> = (0..3).map(|i| -(v[i] + wxr[i]) + c[i]).collect();
-    let (s, k) = delta.sin_cos();
-    let (fx, fy) = (k * w[0] + s * w[1], -s * w[0] + k * w[1]);
-    (fx.hypot(fy), fy.atan2(-fx))
+    kinematic_flow(v, omega, c, delta, FIN_POSITION)
 }
 
 #[test]
 fn kinematic_inputs_give_the_flow_at_the_fin() {
     assert_isolated();
     let d = unique_domain_id(BASE);
-    let n = NodeProc::start(
-        d,
-        &[
-            "-p",
-            "inputs.mode:=kinematic",
-            "-p",
-            "fin.joint:=port_fin",
-            "-p",
-            "fin.position:=[-1.2, 0.3, 0.0]",
-        ],
-    );
+    let n = NodeProc::start(d, &KINEMATIC_FIN_ARGS);
     let cases = [
         // straight ahead at 2 m/s, deflection 0.15 rad: α = δ, U = 2
         ("2,0,0,0,0,0||port_fin=0.15", [2.0, 0.0, 0.0], [0.0; 3], [0.0; 3], 0.15),
@@ -100,18 +76,9 @@ fn kinematic_inputs_give_the_flow_at_the_fin() {
         .collect();
     assert_eq!(preds.len(), cases.len() + 1, "{lines:?}");
     for (i, ((text, v, w, c, delta), p)) in cases.iter().zip(&preds).enumerate() {
-        let (u, alpha) = expected(*v, *w, *c, *delta);
-        // the same f64 arithmetic in another order: equal to a few ulps
-        assert!(
-            close(p.flow_speed, u, 1e-12) && close(p.angle_of_attack, alpha, 1e-12),
-            "case {text}: node (U, α) = ({}, {}), expected ({u}, {alpha})",
-            p.flow_speed,
-            p.angle_of_attack
-        );
-        assert_eq!(p.status, LiftPrediction::STATUS_OK, "case {text}: {}", p.status_text);
-        // stamped with the inputs' header stamp (1000 + i s), not the arrival time
-        assert_eq!(p.header.stamp.to_nanos(), (1000 + i as i64) * 1_000_000_000);
-        assert_matches_library(p, default_model());
+        // stamped with the inputs' header stamp (1000 + i s)
+        let want = expected(*v, *w, *c, *delta);
+        assert_kinematic_prediction(p, want, 1000 + i as i64, &format!("case {text}"));
     }
     // case 1's α is the yaw-rate term alone: atan(0.6 / 1.85), not 0
     assert!(close(preds[1].angle_of_attack, (0.6f64 / 1.85).atan(), 1e-12));

@@ -369,3 +369,24 @@ fn wrench_diagnostics_and_a_remapped_topic_through_a_second_router() {
     }
     assert!(ok >= 1, "an OK status while inputs were fresh: {ds:?}");
 }
+
+#[test]
+fn kinematic_inputs_peer_to_peer() {
+    assert_isolated();
+    let d = unique_domain_id(BASE);
+    // inputs.mode kinematic over Zenoh: TwistStamped, Vector3Stamped and JointState on
+    // rmw_zenoh keys with rosidl's hashes (the peer listens, the node connects to it)
+    let ep = "tcp/127.0.0.1:7452";
+    let override_ = format!("connect/endpoints=[\"{ep}\"]");
+    let peer = PeerProc::start(
+        "zenoh_peer.py",
+        d,
+        &["kinematic", ep, "peer", "2,0,0,0,0,0.5|0.5,0,0|port_fin=0.1"],
+    );
+    let _n = zenoh_node(d, &KINEMATIC_FIN_ARGS, &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())]);
+    let l = peer.next("prediction", Duration::from_secs(90)).expect("prediction");
+    let p = to_prediction(&l["msg"]);
+    // the README's worked example: yaw rate, current and deflection together
+    let want = kinematic_flow([2.0, 0.0, 0.0], [0.0, 0.0, 0.5], [0.5, 0.0, 0.0], 0.1, FIN_POSITION);
+    assert_kinematic_prediction(&p, want, 1000, "over Zenoh");
+}

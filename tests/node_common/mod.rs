@@ -426,3 +426,49 @@ pub fn wait_for_log(n: &NodeProc, text: &str, timeout: Duration) -> bool {
     }
     false
 }
+
+/// The flow at a fin at `r` (body frame) for kinematic inputs, written out (MODEL.md §10 and
+/// issue 10), independent of src/core/inputs.rs: w = −(v + ω × r) + c in the body frame; for
+/// the neutral orientation the fin frame is the body frame turned by δ about z, so
+/// w_fin = Rz(−δ) w; U = |(w_x, w_y)|, α = atan2(w_y, −w_x).
+pub fn kinematic_flow(v: [f64; 3], omega: [f64; 3], c: [f64; 3], delta: f64, r: [f64; 3]) -> (f64, f64) {
+    let wxr = [
+        omega[1] * r[2] - omega[2] * r[1],
+        omega[2] * r[0] - omega[0] * r[2],
+        omega[0] * r[1] - omega[1] * r[0],
+    ];
+    let w: Vec<f64> = (0..3).map(|i| -(v[i] + wxr[i]) + c[i]).collect();
+    let (s, k) = delta.sin_cos();
+    let (fx, fy) = (k * w[0] + s * w[1], -s * w[0] + k * w[1]);
+    (fx.hypot(fy), fy.atan2(-fx))
+}
+
+/// A kinematic-input prediction: the flow `want` (U, α) to a few ulps (the same f64
+/// arithmetic in another order), OK, stamped with the inputs' header stamp `stamp_s` (not the
+/// arrival time), and the library's numbers for that flow.
+pub fn assert_kinematic_prediction(p: &LiftPrediction, want: (f64, f64), stamp_s: i64, label: &str) {
+    let (u, alpha) = want;
+    assert!(
+        close(p.flow_speed, u, 1e-12) && close(p.angle_of_attack, alpha, 1e-12),
+        "{label}: node (U, α) = ({}, {}), expected ({u}, {alpha})",
+        p.flow_speed,
+        p.angle_of_attack
+    );
+    assert_eq!(p.status, LiftPrediction::STATUS_OK, "{label}: {}", p.status_text);
+    assert_eq!(p.header.stamp.to_nanos(), stamp_s * 1_000_000_000, "{label}: stamp");
+    assert_matches_library(p, default_model());
+}
+
+/// The node arguments of the kinematic worked example: the port fin 1.2 m aft and 0.3 m to
+/// port (at [`FIN_POSITION`]), deflection from `joint_states` entry `port_fin`.
+pub const KINEMATIC_FIN_ARGS: [&str; 6] = [
+    "-p",
+    "inputs.mode:=kinematic",
+    "-p",
+    "fin.joint:=port_fin",
+    "-p",
+    "fin.position:=[-1.2, 0.3, 0.0]",
+];
+
+/// The fin position of [`KINEMATIC_FIN_ARGS`] (body frame, m).
+pub const FIN_POSITION: [f64; 3] = [-1.2, 0.3, 0.0];

@@ -19,6 +19,9 @@ venv and msgs-install), not from project code.
       "count_same_stamp", "key"}; then inputs at 20 Hz for 2.5 s and every diagnostics message
       received: {"kind": "diagnostics", "key", "status": [{"name", "level", "message",
       "hardware_id", "values": {...}}]}
+  zenoh_peer.py kinematic ENDPOINT MODE "VX,VY,VZ,WX,WY,WZ|CX,CY,CZ|JOINT=POS"
+      inputs.mode kinematic: velocity, current and joint_states stamped 1000 s, in bursts;
+      prints the prediction stamped 1000 s: {"kind": "prediction", "msg": {...}}
   zenoh_peer.py curve ENDPOINT MODE
       a late joiner: an advanced subscriber with history on lift_curve; prints {"kind": "curve", ...}
   zenoh_peer.py params ENDPOINT MODE NODE
@@ -268,6 +271,55 @@ def outputs(endpoint, mode, topic, pairs):
                  values={kv.key: kv.value for kv in st.values}) for st in d.status])
 
 
+def kinematic(endpoint, mode, case):
+    """inputs.mode kinematic: velocity (TwistStamped), current (Vector3Stamped) and
+    joint_states (JointState) on rmw_zenoh keys, stamped 1000 s, in bursts until the
+    prediction stamped 1000 s comes (at least two bursts, as tests/peers/kin_peer.py)."""
+    ts = typestore()
+    s = session(endpoint, mode)
+    preds = Predictions(s, ts)
+    vel, cur, joint = case.split("|")
+    v = [float(x) for x in vel.split(",")]
+    c = [float(x) for x in cur.split(",")]
+    name, pos = joint.split("=")
+    T = ts.types
+    stamp = T["builtin_interfaces/msg/Time"](sec=1000, nanosec=0)
+    hdr = T["std_msgs/msg/Header"](stamp=stamp, frame_id="")
+    V3 = T["geometry_msgs/msg/Vector3"]
+    msgs = [
+        ("/velocity", "geometry_msgs", "TwistStamped", T["geometry_msgs/msg/TwistStamped"](
+            header=hdr, twist=T["geometry_msgs/msg/Twist"](linear=V3(*v[0:3]), angular=V3(*v[3:6])))),
+        ("/current", "geometry_msgs", "Vector3Stamped", T["geometry_msgs/msg/Vector3Stamped"](
+            header=hdr, vector=V3(*c))),
+        ("/joint_states", "sensor_msgs", "JointState", T["sensor_msgs/msg/JointState"](
+            header=hdr, name=[name], position=np.array([float(pos)]), velocity=np.array([], dtype=np.float64),
+            effort=np.array([], dtype=np.float64))),
+    ]
+    pubs = []
+    for topic, pkg, ty, m in msgs:
+        pub = s.declare_publisher(key(topic, pkg, "msg", ty))
+        tok = own_token(s, "MP", topic, pkg, ty, "::,10:,:,:,,")
+        pubs.append((pub, Attach(), tok, bytes(ts.serialize_cdr(m, f"{pkg}/msg/{ty}"))))
+    wait_tokens(s, ["%velocity/geometry_msgs::msg::dds_::TwistStamped_/", "%current/",
+                    "%joint_states/sensor_msgs::msg::dds_::JointState_/", "%lift_prediction/"])
+    time.sleep(1.0)
+    want = 1000 * 10**9
+    t0 = time.time()
+    bursts = 0
+    while time.time() - t0 < 15.0:
+        for pub, a, _t, data in pubs:
+            pub.put(data, attachment=a.next())
+        bursts += 1
+        time.sleep(0.1)
+        with preds.cv:
+            mine = [m for (m, *_r) in preds.items
+                    if m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == want]
+        if bursts >= 2 and mine:
+            out(kind="prediction", msg=pred_dict(mine[-1]))
+            return
+    raise SystemExit(f"no prediction stamped {want} for {case}")
+
+
 def curve(endpoint, mode):
     ts = typestore()
     s = session(endpoint, mode)
@@ -371,6 +423,8 @@ def main():
         predict(endpoint, mode, sys.argv[4], float(sys.argv[5]) if len(sys.argv) > 5 else 0.0)
     elif cmd == "outputs":
         outputs(endpoint, mode, sys.argv[4], sys.argv[5])
+    elif cmd == "kinematic":
+        kinematic(endpoint, mode, sys.argv[4])
     elif cmd == "curve":
         curve(endpoint, mode)
     elif cmd == "params":
