@@ -95,6 +95,9 @@ fn main() {
 /// included), its model cache under `cache`: wall s, and
 /// the model build and the rest as the replay's summary gives them.
 fn replay(bag: &Path, out: &Path, threads: &str, cache: &Path) -> (f64, f64, f64) {
+    // the previous round's output goes first, untimed: replacing an old output (unlinking
+    // 240 MB, ~0.04 s here) is not part of replaying, and rosbags is not charged for it either
+    let _ = std::fs::remove_dir_all(out);
     let t = Instant::now();
     let r = Command::new(common::bin())
         .env("XDG_CACHE_HOME", cache)

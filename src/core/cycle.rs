@@ -16,6 +16,8 @@
 //!   prediction `STALE_INPUT` (numbers from the held samples, never presented as fresh).
 //! - Status precedence: invalid > stale > below speed floor > outside validated range > ok.
 
+use std::borrow::Cow;
+
 use crate::model::{check_query, Model, Prediction, QueryError, SpeedPoint};
 use crate::msgs::{Header, LiftPrediction, Time};
 
@@ -67,10 +69,11 @@ struct Slot {
 
 /// A prediction the cycle has decided to make: complete already (an invalid input), or a
 /// model evaluation still to do. [`Cycle::on_sample`] and [`Cycle::on_timer`] complete it at
-/// once; the replay completes many in parallel ([`Request::complete`] is pure).
+/// once; the replay completes many in parallel ([`Request::complete`] is pure). The rare
+/// finished message is boxed: a `Pending` is small to move and to queue.
 #[derive(Debug, Clone)]
 pub enum Pending {
-    Done(LiftPrediction),
+    Done(Box<LiftPrediction>),
     Evaluate(Request),
 }
 
@@ -97,6 +100,13 @@ impl Request {
     /// request's flow speed and keeping the one made otherwise: the same message (the model
     /// does the same arithmetic), less work while the speed holds.
     pub fn complete_reusing(&self, model: &Model, frame_id: &str, speed: &mut Option<SpeedPoint>) -> LiftPrediction {
+        self.outcome_reusing(model, speed).into_message(frame_id)
+    }
+
+    /// The message's parts before it is built ([`Outcome`]): what
+    /// [`Self::complete_reusing`] turns into the message, for callers that encode it
+    /// without building it (the replay).
+    pub fn outcome_reusing(&self, model: &Model, speed: &mut Option<SpeedPoint>) -> Outcome {
         let (tu, ta, now) = (self.speed_time, self.angle_time, self.now);
         let stamp = tu.max(ta);
         let at = match speed {
@@ -106,7 +116,14 @@ impl Request {
         let p = match at.and_then(|s| model.evaluate_at_speed(&s, self.angle_of_attack)) {
             Ok(p) => p,
             // unreachable for held (validated) samples; reported, never a panic
-            Err(e) => return invalid_message(stamp, frame_id, format!("invalid input: {e}")),
+            Err(e) => {
+                return Outcome {
+                    prediction: None,
+                    stamp,
+                    status: LiftPrediction::STATUS_INVALID_INPUT,
+                    text: format!("invalid input: {e}").into(),
+                }
+            }
         };
         let stale_speed = now - tu > self.timeout_ns;
         let stale_aoa = now - ta > self.timeout_ns;
@@ -117,7 +134,38 @@ impl Request {
             (now - tu) as f64 * 1e-9,
             (now - ta) as f64 * 1e-9,
         );
-        to_message(&p, stamp, frame_id, status, text)
+        Outcome {
+            prediction: Some(p),
+            stamp,
+            status,
+            text,
+        }
+    }
+}
+
+/// A completed request before it becomes a [`LiftPrediction`]: the model's prediction
+/// (`None` when the model refused the query: `INVALID_INPUT`, every number 0), the stamp
+/// (ns), the status and its text.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub prediction: Option<Prediction>,
+    pub stamp: i64,
+    pub status: u8,
+    pub text: Cow<'static, str>,
+}
+
+impl Outcome {
+    /// The message, `header.frame_id` `frame_id`.
+    pub fn into_message(self, frame_id: &str) -> LiftPrediction {
+        match &self.prediction {
+            Some(p) => to_message(p, self.stamp, frame_id, self.status, self.text.into_owned()),
+            None => invalid_message(self.stamp, frame_id, self.text.into_owned()),
+        }
+    }
+
+    /// The message's numeric fields in message order ([`LiftPrediction::numbers`]).
+    pub fn numbers(&self) -> [f64; 13] {
+        self.prediction.as_ref().map_or([0.0; 13], super::outputs::numbers)
     }
 }
 
@@ -174,7 +222,7 @@ impl Cycle {
     /// to publish (if any); in `timer` mode returns a prediction only for an invalid sample.
     pub fn on_sample(&mut self, model: &Model, input: Input, value: f64, now: i64) -> Option<LiftPrediction> {
         match self.on_sample_pending(input, value, now)? {
-            Pending::Done(p) => Some(p),
+            Pending::Done(p) => Some(*p),
             Pending::Evaluate(r) => Some(r.complete(model, &self.config.frame_id)),
         }
     }
@@ -198,7 +246,7 @@ impl Cycle {
             }
             Err(e) => {
                 slot.invalid = Some((value, now, e));
-                return Some(Pending::Done(self.invalid_prediction(now, e)));
+                return Some(Pending::Done(Box::new(self.invalid_prediction(now, e))));
             }
         }
         match self.config.mode {
@@ -224,7 +272,7 @@ impl Cycle {
     /// The prediction from the held samples at time `now`.
     fn predict(&self, model: &Model, now: i64) -> Option<LiftPrediction> {
         match self.pending(now)? {
-            Pending::Done(p) => Some(p),
+            Pending::Done(p) => Some(*p),
             Pending::Evaluate(r) => Some(r.complete(model, &self.config.frame_id)),
         }
     }
@@ -234,7 +282,9 @@ impl Cycle {
     fn pending(&self, now: i64) -> Option<Pending> {
         for s in [&self.speed, &self.aoa] {
             if let Some((_, t, e)) = s.invalid {
-                return Some(Pending::Done(self.invalid_prediction(t.max(self.newest_arrival()), e)));
+                return Some(Pending::Done(Box::new(
+                    self.invalid_prediction(t.max(self.newest_arrival()), e),
+                )));
             }
         }
         let (flow_speed, speed_time) = self.speed.held?;
@@ -286,28 +336,34 @@ pub fn invalid_message(stamp: i64, frame_id: &str, text: String) -> LiftPredicti
 /// The status of a prediction from fresh inputs: below speed floor > outside validated
 /// range > ok.
 pub fn model_status(p: &Prediction) -> (u8, String) {
+    let (status, text) = model_status_text(p);
+    (status, text.to_string())
+}
+
+/// [`model_status`] with its text unallocated.
+fn model_status_text(p: &Prediction) -> (u8, &'static str) {
     if p.flags.below_speed_floor {
         return (
             LiftPrediction::STATUS_SPEED_BELOW_FLOOR,
-            "flow speed below the model's speed floor: stall evaluated at the floor".into(),
+            "flow speed below the model's speed floor: stall evaluated at the floor",
         );
     }
     if p.flags.outside_angle_range {
         return (
             LiftPrediction::STATUS_OUTSIDE_VALIDATED_RANGE,
-            "|angle of attack| above 30 deg: outside the validated range".into(),
+            "|angle of attack| above 30 deg: outside the validated range",
         );
     }
     if p.flags.above_max_speed {
         return (
             LiftPrediction::STATUS_OUTSIDE_VALIDATED_RANGE,
-            "flow speed above numerics.max_speed: stall evaluated there".into(),
+            "flow speed above numerics.max_speed: stall evaluated there",
         );
     }
-    (LiftPrediction::STATUS_OK, "ok".into())
+    (LiftPrediction::STATUS_OK, "ok")
 }
 
-fn status_of(p: &Prediction, stale_speed: bool, stale_aoa: bool, age_u: f64, age_a: f64) -> (u8, String) {
+fn status_of(p: &Prediction, stale_speed: bool, stale_aoa: bool, age_u: f64, age_a: f64) -> (u8, Cow<'static, str>) {
     if stale_speed || stale_aoa {
         let mut parts = Vec::new();
         if stale_speed {
@@ -318,10 +374,11 @@ fn status_of(p: &Prediction, stale_speed: bool, stale_aoa: bool, age_u: f64, age
         }
         return (
             LiftPrediction::STATUS_STALE_INPUT,
-            format!("stale input: {}", parts.join(", ")),
+            format!("stale input: {}", parts.join(", ")).into(),
         );
     }
-    model_status(p)
+    let (status, text) = model_status_text(p);
+    (status, text.into())
 }
 
 /// Kept here for the callers of `cycle::to_message`; it lives in [`super::outputs`].

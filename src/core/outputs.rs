@@ -33,6 +33,26 @@ pub fn to_message(p: &Prediction, stamp: i64, frame_id: &str, status: u8, status
     }
 }
 
+/// A prediction's numbers in the order of the message's numeric fields
+/// ([`LiftPrediction::numbers`], the order of [`to_message`]'s fields).
+pub fn numbers(p: &Prediction) -> [f64; 13] {
+    [
+        p.flow_speed,
+        p.angle_of_attack,
+        p.lift,
+        p.lift_coefficient,
+        p.stall_fraction,
+        p.stall_margin,
+        p.onset_margin,
+        p.lift_slope,
+        p.validity_number,
+        p.drag,
+        p.drag_coefficient,
+        p.root_bending_moment,
+        p.span_center_of_pressure,
+    ]
+}
+
 /// The wrench of a prediction in the fin frame (MODEL.md §10), same header.
 ///
 /// x along the chord toward the leading edge, z along the span root → tip, y = z × x; the

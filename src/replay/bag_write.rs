@@ -82,7 +82,72 @@ impl ChunkCompression {
     }
 }
 
-type McapWriter = mcap::Writer<BufWriter<File>>;
+type McapWriter = mcap::Writer<BufWriter<Writeback>>;
+
+/// Bytes written between two early-writeback requests.
+const WRITEBACK_EVERY: u64 = 8 << 20;
+
+/// The output file, asking the kernel to start writing back every [`WRITEBACK_EVERY`]
+/// bytes as they are written (`sync_file_range(SYNC_FILE_RANGE_WRITE)`, which does not
+/// wait), so that the `fsync` before the output is renamed into place finds little left
+/// to write: the durability is the same (that `fsync` still runs and is still checked),
+/// the wait at the end is not. Elsewhere than on Linux it is a plain file.
+struct Writeback {
+    file: File,
+    /// Where the next write goes.
+    pos: u64,
+    /// The end of the range last handed to writeback.
+    started: u64,
+}
+
+impl Writeback {
+    fn new(file: File) -> Self {
+        Writeback {
+            file,
+            pos: 0,
+            started: 0,
+        }
+    }
+
+    fn start_writeback(&mut self) {
+        if self.pos < self.started + WRITEBACK_EVERY {
+            return;
+        }
+        #[cfg(target_os = "linux")]
+        {
+            use std::os::fd::AsRawFd;
+            let (from, len) = (self.started, self.pos - self.started);
+            if let (Ok(from), Ok(len)) = (i64::try_from(from), i64::try_from(len)) {
+                // SAFETY: sync_file_range only reads its integer arguments; a failure (an
+                // unsupported file system) leaves the final fsync to do all the writing.
+                unsafe {
+                    libc::sync_file_range(self.file.as_raw_fd(), from, len, libc::SYNC_FILE_RANGE_WRITE);
+                }
+            }
+        }
+        self.started = self.pos;
+    }
+}
+
+impl Write for Writeback {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.pos += n as u64;
+        self.start_writeback();
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl std::io::Seek for Writeback {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.pos = self.file.seek(to)?;
+        Ok(self.pos)
+    }
+}
 
 /// Messages on their way to the writing thread: (channel, log time, publish time, sequence,
 /// start, length) into `data`.
@@ -210,9 +275,13 @@ impl BagWriter {
             .compression(compression.mcap())
             // no compression threads: the same bytes on every machine
             .compression_threads(0)
-            .chunk_size(Some(1 << 20));
+            .chunk_size(Some(1 << 20))
+            // chunk CRCs yes, the whole data section's no: what `ros2 bag record` writes
+            // (the C++ writer's `enableDataCRC` is off by default; DataEnd's CRC 0 means
+            // "not computed"), and every byte is already covered by its chunk's CRC
+            .calculate_data_section_crc(false);
         let m = opts
-            .create(BufWriter::with_capacity(1 << 20, f))
+            .create(BufWriter::with_capacity(1 << 20, Writeback::new(f)))
             .map_err(|e| ReplayError::output(&path, e))?;
         w.mcap = Some(m);
         Ok(w)
@@ -342,7 +411,7 @@ impl BagWriter {
         w.finish().map_err(|e| ReplayError::output(&p, e))?;
         let mut inner = w.into_inner();
         inner.flush().map_err(|e| ReplayError::output(&p, e))?;
-        let f = inner.into_inner().map_err(|e| ReplayError::output(&p, e.error()))?;
+        let f = inner.into_inner().map_err(|e| ReplayError::output(&p, e.error()))?.file;
         f.sync_all().map_err(|e| ReplayError::output(&p, e))?;
         drop(f);
         let meta_path = self.tmp_dir.join("metadata.yaml");

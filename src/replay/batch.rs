@@ -46,17 +46,23 @@ pub enum Out<'a> {
         sequence: u32,
         bytes: &'a [u8],
     },
-    /// A prediction made at time `t` (ns), with its CDR payload.
+    /// A prediction made at time `t` (ns): its status and stall fraction (for the
+    /// summary), the message when it was asked for (`--csv`), its CDR payload.
     Prediction {
         t: i64,
-        message: &'a LiftPrediction,
+        status: u8,
+        stall_fraction: f64,
+        message: Option<&'a LiftPrediction>,
         bytes: &'a [u8],
     },
 }
 
 /// A prediction made and encoded by a worker.
 struct Encoded {
-    message: LiftPrediction,
+    status: u8,
+    stall_fraction: f64,
+    /// The message, when [`Batch::keep_messages`] asks for it.
+    message: Option<Box<LiftPrediction>>,
     /// Range of its CDR payload in the worker's buffer.
     range: (usize, usize),
 }
@@ -71,6 +77,9 @@ pub struct Batch {
     parts: Vec<Part>,
     /// Input messages in this batch.
     pub messages: usize,
+    /// Whether the predictions' messages are built beside their payloads (for `--csv`);
+    /// otherwise only the payload is written, field by field.
+    pub keep_messages: bool,
 }
 
 impl Batch {
@@ -107,8 +116,8 @@ impl Batch {
         threads: usize,
         output: &Path,
     ) -> Result<(), ReplayError> {
-        let pending = std::mem::take(&mut self.pending);
-        self.parts = evaluate(model, frame_id, pending, threads, output)?;
+        self.parts = evaluate((model, frame_id), &self.pending, threads, self.keep_messages, output)?;
+        self.pending.clear();
         Ok(())
     }
 
@@ -141,7 +150,9 @@ impl Batch {
                     let e = &encoded[i];
                     write(Out::Prediction {
                         t,
-                        message: &e.message,
+                        status: e.status,
+                        stall_fraction: e.stall_fraction,
+                        message: e.message.as_deref(),
                         bytes: &buf[e.range.0..e.range.1],
                     })?;
                 }
@@ -159,10 +170,10 @@ type Part = (Vec<Encoded>, Vec<u8>);
 
 /// Completes and encodes `pending` in order, split into up to `threads` contiguous parts.
 fn evaluate(
-    model: &Model,
-    frame_id: &str,
-    mut pending: Vec<Pending>,
+    (model, frame_id): (&Model, &str),
+    pending: &[Pending],
     threads: usize,
+    keep: bool,
     output: &Path,
 ) -> Result<Vec<Part>, ReplayError> {
     let threads = if pending.len() < PARALLEL_FROM {
@@ -171,23 +182,15 @@ fn evaluate(
         threads.max(1)
     };
     if threads == 1 {
-        return Ok(vec![part(model, frame_id, pending, output)?]);
+        return Ok(vec![part((model, frame_id), pending, keep, output)?]);
     }
-    let size = pending.len().div_ceil(threads);
-    let mut chunks = Vec::with_capacity(threads);
-    while pending.len() > size {
-        let rest = pending.split_off(size);
-        chunks.push(pending);
-        pending = rest;
-    }
-    chunks.push(pending);
+    let mut chunks = pending.chunks(pending.len().div_ceil(threads));
     std::thread::scope(|s| {
-        let mut chunks = chunks.into_iter();
         let first = chunks.next().unwrap_or_default();
         let handles: Vec<_> = chunks
-            .map(|c| s.spawn(move || part(model, frame_id, c, output)))
+            .map(|c| s.spawn(move || part((model, frame_id), c, keep, output)))
             .collect();
-        let mut out = vec![part(model, frame_id, first, output)?];
+        let mut out = vec![part((model, frame_id), first, keep, output)?];
         for h in handles {
             match h.join() {
                 Ok(r) => out.push(r?),
@@ -198,19 +201,36 @@ fn evaluate(
     })
 }
 
-fn part(model: &Model, frame_id: &str, pending: Vec<Pending>, output: &Path) -> Result<Part, ReplayError> {
+/// Completes and encodes `pending` in order: a prediction to evaluate is encoded from its
+/// [`Outcome`](crate::cycle::Outcome) field by field, its message built only when `keep`.
+fn part(
+    (model, frame_id): (&Model, &str),
+    pending: &[Pending],
+    keep: bool,
+    output: &Path,
+) -> Result<Part, ReplayError> {
     let mut buf = Vec::with_capacity(pending.len() * 192);
     let mut encoded = Vec::with_capacity(pending.len());
     let mut speed = None;
+    let failed = |e: cdr::CdrError| ReplayError::output(output, format!("encoding a prediction: {e}"));
     for p in pending {
-        let message = match p {
-            Pending::Done(m) => m,
-            Pending::Evaluate(r) => r.complete_reusing(model, frame_id, &mut speed),
-        };
         let start = buf.len();
-        cdr::encode_append(&message, &mut buf)
-            .map_err(|e| ReplayError::output(output, format!("encoding a prediction: {e}")))?;
+        let (status, stall_fraction, message) = match p {
+            Pending::Done(m) => {
+                cdr::encode_append(&**m, &mut buf).map_err(failed)?;
+                (m.status, m.stall_fraction, keep.then(|| m.clone()))
+            }
+            Pending::Evaluate(r) => {
+                let o = r.outcome_reusing(model, &mut speed);
+                let numbers = o.numbers();
+                let stamp = crate::msgs::Time::from_nanos(o.stamp);
+                cdr::encode_lift_prediction(stamp, frame_id, &numbers, o.status, &o.text, &mut buf).map_err(failed)?;
+                (o.status, numbers[4], keep.then(|| Box::new(o.into_message(frame_id))))
+            }
+        };
         encoded.push(Encoded {
+            status,
+            stall_fraction,
             message,
             range: (start, buf.len()),
         });
@@ -293,7 +313,9 @@ impl<'scope> Pipeline<'scope> {
             done.write_out(write)?;
             self.spare = done;
         }
-        let full = std::mem::replace(batch, std::mem::take(&mut self.spare));
+        let mut next = std::mem::take(&mut self.spare);
+        next.keep_messages = batch.keep_messages;
+        let full = std::mem::replace(batch, next);
         w.tx.send(full)
             .map_err(|_| ReplayError::output(self.output, "the prediction thread stopped"))?;
         w.in_flight = true;

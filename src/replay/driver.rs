@@ -139,7 +139,7 @@ impl<'m> Driver<'m> {
 /// The message of a pending prediction.
 pub fn complete(model: &Model, frame_id: &str, p: Pending) -> LiftPrediction {
     match p {
-        Pending::Done(m) => m,
+        Pending::Done(m) => *m,
         Pending::Evaluate(r) => r.complete(model, frame_id),
     }
 }

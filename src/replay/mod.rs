@@ -352,6 +352,7 @@ fn replay_pass(
     std::thread::scope(|scope| -> Result<(), ReplayError> {
         let mut pipe = batch::Pipeline::new(scope, (model, &cycle_config.frame_id), threads, &out_dir)?;
         let mut batch = batch::Batch::default();
+        batch.keep_messages = sink.csv.is_some();
         while let Some(m) = bag.next_message()? {
             if stop_after == Some(n) {
                 // SAFETY: raise has no memory-safety preconditions.
@@ -436,14 +437,20 @@ impl Sink {
                 sequence,
                 bytes,
             } => self.out.write(topic, log_time, publish_time, sequence, bytes),
-            batch::Out::Prediction { t, message, bytes } => {
+            batch::Out::Prediction {
+                t,
+                status,
+                stall_fraction,
+                message,
+                bytes,
+            } => {
                 let time = t as u64;
                 self.seq = self.seq.wrapping_add(1);
                 self.out.write(self.pred_topic, time, time, self.seq, bytes)?;
-                if let Some(c) = self.csv.as_mut() {
-                    c.row(t, message)?;
+                if let (Some(c), Some(m)) = (self.csv.as_mut(), message) {
+                    c.row(t, m)?;
                 }
-                self.stats.prediction(t, message);
+                self.stats.prediction(t, status, stall_fraction);
                 Ok(())
             }
         }

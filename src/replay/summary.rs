@@ -59,9 +59,10 @@ impl Summary {
         });
     }
 
-    pub(crate) fn prediction(&mut self, t: i64, p: &LiftPrediction) {
+    /// A prediction made at `t` (ns) with this status and stall fraction.
+    pub(crate) fn prediction(&mut self, t: i64, status: u8, stall_fraction: f64) {
         self.predictions += 1;
-        if let Some(c) = self.by_status.get_mut(p.status as usize) {
+        if let Some(c) = self.by_status.get_mut(status as usize) {
             *c += 1;
         }
         if let Some((t0, f)) = self.last {
@@ -69,9 +70,9 @@ impl Summary {
                 self.time_stalled += (t - t0) as f64 * 1e-9;
             }
         }
-        self.last = Some((t, p.stall_fraction));
-        if self.largest_stall.is_none_or(|(m, _)| p.stall_fraction > m) {
-            self.largest_stall = Some((p.stall_fraction, t));
+        self.last = Some((t, stall_fraction));
+        if self.largest_stall.is_none_or(|(m, _)| stall_fraction > m) {
+            self.largest_stall = Some((stall_fraction, t));
         }
     }
 
