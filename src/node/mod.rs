@@ -425,50 +425,16 @@ impl Requests {
 /// Sends a parameter answer to the request it is for ([`Requests::route`]). A peer that
 /// is gone cannot be answered.
 async fn answer(servers: &ParamServers, a: Answer, requests: &mut Requests) {
-    let to = requests.route(&a);
-    let _ = match (a, to) {
-        (
-            Answer::Set {
-                atomic: true, results, ..
-            },
-            Some(id),
-        ) => {
-            let r = rcl::SetParametersAtomicallyResponse {
-                result: services::set_result_atomic(results),
-            };
-            servers.set_atomic.async_send_response(id, r).await
-        }
-        (Answer::Set { results, .. }, Some(id)) => {
-            let r = rcl::SetParametersResponse {
-                results: services::set_results(results),
-            };
-            servers.set.async_send_response(id, r).await
-        }
-        (Answer::Get(v), Some(id)) => {
-            let r = rcl::GetParametersResponse {
-                values: services::values(&v),
-            };
-            servers.get.async_send_response(id, r).await
-        }
-        (Answer::Types(k), Some(id)) => {
-            let r = rcl::GetParameterTypesResponse {
-                values: services::types(&k),
-            };
-            servers.types.async_send_response(id, r).await
-        }
-        (Answer::List(l), Some(id)) => {
-            let r = rcl::ListParametersResponse {
-                result: services::list(l),
-            };
-            servers.list.async_send_response(id, r).await
-        }
-        (Answer::Describe(d), Some(id)) => {
-            let r = rcl::DescribeParametersResponse {
-                values: services::descriptors(&d),
-            };
-            servers.describe.async_send_response(id, r).await
-        }
-        (_, None) => Ok(()),
+    let Some(id) = requests.route(&a) else {
+        return;
+    };
+    let _ = match services::Response::from(a) {
+        services::Response::SetAtomic(r) => servers.set_atomic.async_send_response(id, r).await,
+        services::Response::Set(r) => servers.set.async_send_response(id, r).await,
+        services::Response::Get(r) => servers.get.async_send_response(id, r).await,
+        services::Response::Types(r) => servers.types.async_send_response(id, r).await,
+        services::Response::List(r) => servers.list.async_send_response(id, r).await,
+        services::Response::Describe(r) => servers.describe.async_send_response(id, r).await,
     };
 }
 

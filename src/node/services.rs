@@ -5,10 +5,44 @@
 //! `describe_parameters` without descriptions or ranges and cannot validate a whole
 //! geometry).
 
+use crate::core::machine::Answer;
 use crate::core::params::{Named, ParamList, SetValue};
 use crate::params::{ParamKind, ParamSpec, ParamValue};
 use ros2_client::parameters::raw;
+use ros2_client::rcl_interfaces as rcl;
 use ros2_client::rcl_interfaces::ListParametersResult;
+
+/// The wire response to one of the six services, built from the core's [`Answer`]: each
+/// adapter only sends it on the server it names.
+pub enum Response {
+    SetAtomic(rcl::SetParametersAtomicallyResponse),
+    Set(rcl::SetParametersResponse),
+    Get(rcl::GetParametersResponse),
+    Types(rcl::GetParameterTypesResponse),
+    List(rcl::ListParametersResponse),
+    Describe(rcl::DescribeParametersResponse),
+}
+
+impl From<Answer> for Response {
+    fn from(a: Answer) -> Self {
+        match a {
+            Answer::Set {
+                atomic: true, results, ..
+            } => Response::SetAtomic(rcl::SetParametersAtomicallyResponse {
+                result: set_result_atomic(results),
+            }),
+            Answer::Set { results, .. } => Response::Set(rcl::SetParametersResponse {
+                results: set_results(results),
+            }),
+            Answer::Get(v) => Response::Get(rcl::GetParametersResponse { values: values(&v) }),
+            Answer::Types(k) => Response::Types(rcl::GetParameterTypesResponse { values: types(&k) }),
+            Answer::List(l) => Response::List(rcl::ListParametersResponse { result: list(l) }),
+            Answer::Describe(d) => Response::Describe(rcl::DescribeParametersResponse {
+                values: descriptors(&d),
+            }),
+        }
+    }
+}
 
 /// Wire value → [`ParamValue`] (every type but byte arrays, which no parameter takes).
 pub fn from_raw(name: &str, v: &raw::ParameterValue) -> Result<ParamValue, String> {

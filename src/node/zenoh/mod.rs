@@ -276,50 +276,16 @@ impl Writers<'_> {
 
 /// Sends a parameter answer to the request it is for (see the DDS adapter's `answer`).
 fn answer(s: &ZServers, a: Answer, requests: &mut Requests) {
-    let to = requests.route(&a);
-    let _ = match (a, to) {
-        (
-            Answer::Set {
-                atomic: true, results, ..
-            },
-            Some(id),
-        ) => s.set_atomic.send_response(
-            id,
-            rcl::SetParametersAtomicallyResponse {
-                result: services::set_result_atomic(results),
-            },
-        ),
-        (Answer::Set { results, .. }, Some(id)) => s.set.send_response(
-            id,
-            rcl::SetParametersResponse {
-                results: services::set_results(results),
-            },
-        ),
-        (Answer::Get(v), Some(id)) => s.get.send_response(
-            id,
-            rcl::GetParametersResponse {
-                values: services::values(&v),
-            },
-        ),
-        (Answer::Types(k), Some(id)) => s.types.send_response(
-            id,
-            rcl::GetParameterTypesResponse {
-                values: services::types(&k),
-            },
-        ),
-        (Answer::List(l), Some(id)) => s.list.send_response(
-            id,
-            rcl::ListParametersResponse {
-                result: services::list(l),
-            },
-        ),
-        (Answer::Describe(d), Some(id)) => s.describe.send_response(
-            id,
-            rcl::DescribeParametersResponse {
-                values: services::descriptors(&d),
-            },
-        ),
-        (_, None) => Ok(()),
+    let Some(id) = requests.route(&a) else {
+        return;
+    };
+    let _ = match services::Response::from(a) {
+        services::Response::SetAtomic(r) => s.set_atomic.send_response(id, r),
+        services::Response::Set(r) => s.set.send_response(id, r),
+        services::Response::Get(r) => s.get.send_response(id, r),
+        services::Response::Types(r) => s.types.send_response(id, r),
+        services::Response::List(r) => s.list.send_response(id, r),
+        services::Response::Describe(r) => s.describe.send_response(id, r),
     };
 }
 
