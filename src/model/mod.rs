@@ -218,11 +218,16 @@ thread_local! {
 /// threads (at least 1) for the build's parallel parts, instead of one per core. The node's
 /// runtime rebuilds leave a core to the prediction path this way. Results do not depend on
 /// the worker count (every item is computed by the same function; only the split changes).
+/// The previous cap comes back when `f` returns or unwinds.
 pub fn with_build_workers<R>(max: usize, f: impl FnOnce() -> R) -> R {
-    let old = WORKER_CAP.with(|c| c.replace(max.max(1)));
-    let r = f();
-    WORKER_CAP.with(|c| c.set(old));
-    r
+    struct Restore(usize);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            WORKER_CAP.with(|c| c.set(self.0));
+        }
+    }
+    let _restore = Restore(WORKER_CAP.with(|c| c.replace(max.max(1))));
+    f()
 }
 
 /// `f(0..min_parallel)` serially below `min_parallel` items or on one core, else on all
@@ -318,6 +323,20 @@ mod par_map_tests {
             .table_image(&key)
             .unwrap();
         assert!(all == single, "tables differ with the worker count");
+    }
+
+    #[test]
+    fn the_worker_cap_is_restored_when_the_build_panics() {
+        let before = WORKER_CAP.with(|c| c.get());
+        let r = std::panic::catch_unwind(|| with_build_workers(1, || panic!("build")));
+        assert!(r.is_err());
+        assert_eq!(
+            WORKER_CAP.with(|c| c.get()),
+            before,
+            "a panic left the cap on the thread"
+        );
+        assert_eq!(with_build_workers(3, || WORKER_CAP.with(|c| c.get())), 3);
+        assert_eq!(WORKER_CAP.with(|c| c.get()), before);
     }
 
     #[test]
