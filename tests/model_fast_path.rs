@@ -193,12 +193,23 @@ fn derived_angles_follow_the_sawtooth_of_the_hydrofoil_below_025() {
     // interval of one they can differ by a whole step; no speed here falls in such a window
     // (the test would show it). Measured worst (2026-12-15): 3.0e-3° (jumps only as knots,
     // no bisection of the steep stretches: 0.021°; before levels.rs: 0.030°).
-    // NOT meeting the issue here: α_CLmax (candidate maxima of the uniform grid, not
-    // levels.rs) is 0.028° off at 0.163 m/s; bounded so that a regression shows.
+    //
+    // α_CLmax: within 0.01° except where C_L(α) has two local maxima of (nearly) the same
+    // height, 0.026° apart at 0.1624 m/s: α_CLmax jumps from one to the other where their
+    // C_L cross, and the fast path, whose C_L is off by ~1e-6 there, crosses ~1e-3 m/s
+    // (0.6 %) later. Inside that window it reports the other maximum. No interpolation
+    // with a finite C_L error can place such a jump exactly, so what is asserted there is
+    // what holds: the direct C_L at the fast α_CLmax is within 2e-6 of the direct C_L,max
+    // (a wrong pick costs about twice the fast path's C_L error here, ~1e-6; 2e-6 is 1/50
+    // of the issue's C_L tolerance), and the angle stays within 0.03°. The same holds where
+    // a single maximum is so flat that C_L changes by 8e-7 over 0.01° (0.0747 and
+    // 0.1542 m/s: 0.0102° off): C_L accurate to 1e-6 does not fix α_CLmax better there.
+    // Measured (2026-12-15): 3 of 271 speeds beyond 0.01° (0.0102°, 0.0101°, 0.0277°),
+    // the direct C_L there at most 7.9e-7 below C_L,max; at most 4 allowed.
     let m = Model::new(&planforms::hydrofoil()).unwrap();
     let s = m.table_speeds();
     let mut worst: f64 = 0.0;
-    let mut worst_clmax = (0.0, 0.0);
+    let (mut worst_clmax, mut ties, mut worst_gap, mut n) = ((0.0, 0.0), Vec::new(), 0.0f64, 0);
     for k in 0..s.len() - 1 {
         for q in 0..24 {
             let u = (s[k].ln() + (q as f64 + 0.5) / 24.0 * (s[k + 1].ln() - s[k].ln())).exp();
@@ -207,26 +218,38 @@ fn derived_angles_follow_the_sawtooth_of_the_hydrofoil_below_025() {
             }
             let d = m.curve(u, &[0.0]).unwrap().summary;
             let f = m.evaluate(u, 0.0).unwrap().summary;
+            n += 1;
             for (a, b) in [(f.alpha_onset, d.alpha_onset), (f.alpha_full, d.alpha_full)] {
                 let e = (a - b).abs().to_degrees();
                 assert!(e <= 0.01, "U = {u}: {} vs {} deg", a.to_degrees(), b.to_degrees());
                 worst = worst.max(e);
             }
             let e = (f.alpha_clmax - d.alpha_clmax).abs().to_degrees();
-            if e > worst_clmax.0 {
-                worst_clmax = (e, u);
+            if e <= 0.01 {
+                if e > worst_clmax.0 {
+                    worst_clmax = (e, u);
+                }
+                continue;
             }
+            assert!(e <= 0.03, "U = {u}: alpha_CLmax {e} deg off");
+            let at = m.curve(u, &[f.alpha_clmax]).unwrap().points[0].lift_coefficient;
+            let gap = d.cl_max - at;
+            assert!(
+                gap <= 2e-6,
+                "U = {u}: fast alpha_CLmax {} deg vs direct {} deg, where the direct C_L is {gap:e} \
+                 below its maximum",
+                f.alpha_clmax.to_degrees(),
+                d.alpha_clmax.to_degrees()
+            );
+            worst_gap = worst_gap.max(gap);
+            ties.push((u, e));
         }
     }
-    assert!(
-        worst_clmax.0 <= 0.03,
-        "alpha_CLmax {} deg at {} m/s",
-        worst_clmax.0,
-        worst_clmax.1
-    );
+    assert!(ties.len() <= 4, "alpha_CLmax off by more than 0.01 deg at {ties:?}");
     eprintln!(
         "hydrofoil below 0.25 m/s, 24 speeds per interval: worst |d alpha_onset, alpha_full| = {worst:.2e} deg, \
-         |d alpha_CLmax| = {:.2e} deg at {:.4} m/s",
+         |d alpha_CLmax| = {:.2e} deg at {:.4} m/s where within 0.01 deg; beyond (U, deg) {ties:?} of {n} speeds, \
+         the direct C_L there {worst_gap:.1e} below C_L,max",
         worst_clmax.0, worst_clmax.1
     );
 }
