@@ -25,6 +25,7 @@
 //! bisection's resolution) the station concerned can still be on the wrong side.
 
 use flipper_lift::model::{CalibrationMode, Model, ModelParams};
+use flipper_lift::params::{Config, ParamValue};
 
 /// Speeds between nodes: at 0.37 and 0.5 of table intervals (the 0.37 points fall between
 /// derived-angle sub-nodes too).
@@ -49,6 +50,7 @@ struct Worst {
     sf: f64,
     angle_deg: f64,
     cd: f64,
+    cl_max: f64,
 }
 
 fn compare(m: &Model, speeds: &[f64]) -> Worst {
@@ -58,6 +60,7 @@ fn compare(m: &Model, speeds: &[f64]) -> Worst {
         sf: 0.0,
         angle_deg: 0.0,
         cd: 0.0,
+        cl_max: 0.0,
     };
     for &u in speeds {
         let direct = m.curve(u, &alphas).unwrap();
@@ -76,12 +79,7 @@ fn compare(m: &Model, speeds: &[f64]) -> Worst {
         ] {
             w.angle_deg = w.angle_deg.max((a - b).abs().to_degrees());
         }
-        assert!(
-            (fast.cl_max - d.cl_max).abs() <= 1e-3,
-            "U = {u}: cl_max {} vs {}",
-            fast.cl_max,
-            d.cl_max
-        );
+        w.cl_max = w.cl_max.max((fast.cl_max - d.cl_max).abs());
     }
     w
 }
@@ -98,11 +96,18 @@ fn check_cd(m: &Model, label: &str, tol: f64, tol_deg: f64, tol_cd: f64) {
     let w = compare(m, &off_node_speeds(m, 0.0));
     eprintln!(
         "{label} (0.05..20 m/s, {breaks} breaks, {overridden} one-sided intervals): worst |dC_L| = {:.2e}, \
-         |d stall fraction| = {:.2e}, |d angle| = {:.2e} deg, |dC_D| = {:.2e}",
-        w.cl, w.sf, w.angle_deg, w.cd
+         |d stall fraction| = {:.2e}, |d angle| = {:.2e} deg, |dC_D| = {:.2e}, |dC_L,max| = {:.2e}",
+        w.cl, w.sf, w.angle_deg, w.cd, w.cl_max
     );
     assert!(w.cd <= tol_cd, "{label}: |dC_D| {}", w.cd);
-    assert!(w.cl <= tol && w.sf <= tol, "{label}: |dC_L| {} |dsf| {}", w.cl, w.sf);
+    // C_L,max (published in lift_curve) to the C_L tolerance
+    assert!(
+        w.cl <= tol && w.sf <= tol && w.cl_max <= tol,
+        "{label}: |dC_L| {} |dsf| {} |dC_L,max| {}",
+        w.cl,
+        w.sf,
+        w.cl_max
+    );
     assert!(
         w.angle_deg <= tol_deg,
         "{label}: derived angles off by {} deg",
@@ -252,6 +257,44 @@ fn derived_angles_follow_the_sawtooth_of_the_hydrofoil_below_025() {
          the direct C_L there {worst_gap:.1e} below C_L,max",
         worst_clmax.0, worst_clmax.1
     );
+}
+
+#[test]
+fn cl_max_follows_the_sawtooth_of_a_thick_small_wing() {
+    // A random-search find (tests/prop_model.rs, t/c 0.28, s 0.2 m, c0 0.05 m, nearly
+    // smooth, 34 stations): C_L,max(U) rises with a station's branch up to its break at
+    // ~8.745 m/s and drops by 1e-3 there, a sawtooth. The candidate maxima's cubic stayed
+    // flat through it (8.2e-4 off at 8.744 m/s); carried as a third value of levels.rs,
+    // across the break as a knot, it follows (measured 4.4e-6). Sampled every 3 mm/s over
+    // 8.66–8.78 m/s against the direct computation, to the C_L tolerance 1e-4.
+    let set: Vec<(String, ParamValue)> = vec![
+        ("wing.semi_span".into(), ParamValue::Double(0.2)),
+        ("wing.root_chord".into(), ParamValue::Double(0.05)),
+        ("wing.thickness_ratio".into(), ParamValue::Double(0.2796728702671113)),
+        ("bumps.amplitude".into(), ParamValue::Double(0.004428836391013343)),
+        ("bumps.wavenumber".into(), ParamValue::Integer(1)),
+        ("numerics.stations".into(), ParamValue::Integer(34)),
+        ("numerics.max_speed".into(), ParamValue::Double(10.650527509640005)),
+    ];
+    let m = Model::new(&Config::default().with(&set).unwrap().model).unwrap();
+    let mut worst: f64 = 0.0;
+    let mut jumped = false;
+    let mut last = None;
+    for q in 0..=40 {
+        let u = 8.66 + 0.003 * q as f64;
+        let d = m.curve(u, &[0.0]).unwrap().summary;
+        let f = m.evaluate(u, 0.0).unwrap().summary;
+        let e = (f.cl_max - d.cl_max).abs();
+        assert!(e <= 1e-4, "U = {u}: C_L,max fast {} direct {}", f.cl_max, d.cl_max);
+        worst = worst.max(e);
+        // the direct curve does have the drop here (the case is what it is said to be)
+        if let Some(prev) = last {
+            jumped |= prev - d.cl_max > 5e-4;
+        }
+        last = Some(d.cl_max);
+    }
+    assert!(jumped, "no drop of the direct C_L,max in 8.66..8.78 m/s");
+    eprintln!("thick small wing, 8.66..8.78 m/s: worst |dC_L,max| = {worst:.2e}");
 }
 
 #[test]

@@ -23,6 +23,12 @@
 //! the direct α_onset itself flips between −1.485° and −1.497° from one speed to the next
 //! 0.3 % away (per-station α_st switching branches faster than the speed table resolves;
 //! the table's own curve is within 3e-4° of its interpolated levels): the range stays.
+//! Later on 2026-12-15 C_L,max became a third value of levels.rs (its sawtooth across the
+//! breaks, test `cl_max_follows_the_sawtooth_of_a_thick_small_wing`): over t/c 0.22–0.3,
+//! 100 random geometries per round, the code before failed 6 rounds of 6 (4 on C_L,max, up
+//! to 1.9e-4; one stall fraction, one α_CLmax), the code after 7 of 12: on the per-query
+//! stall fraction (up to 2.3e-4) in 5, C_L (1.9e-4) in 1 and C_L,max (1.15e-4) in 1, the
+//! table's own resolution of thick sections' stall angles; so the range stays 0.10–0.22.
 //! Properties, each against an independent reference (not the function under test):
 //! - every output finite, stall fraction in [0, 1];
 //! - stall fraction non-decreasing in |α| at fixed U (the stalled set only grows);

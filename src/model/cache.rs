@@ -22,7 +22,7 @@ use sha2::{Digest, Sha256};
 const MAGIC: &[u8; 8] = b"FLTABLE\n";
 /// Version of the file layout and of the table's encoding; part of the key too (2: the
 /// piecewise derived-angle levels, levels.rs).
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 /// magic, format version, key, payload length, payload CRC-32.
 const HEADER: usize = 8 + 4 + 32 + 8 + 4;
 

@@ -19,19 +19,29 @@
 //! every such switch (a knot with two values: the levels just left of `split`, left
 //! branches, and at it, as the override evaluates `t ≥ split`), and, inside those
 //! sub-intervals, points added by bisection where the interpolant misses the exact levels
-//! of the per-cycle curve ([`lift::levels_of`](super::lift::levels_of)) by more than
+//! of the per-cycle curve ([`lift::summarize`](super::lift::summarize)) by more than
 //! [`TOL_ANGLE`] at the thirds of a gap (down to [`MIN_GAP`] of a sub-step: the steep
 //! branch just after a break). Between two switches each level is interpolated by 4-point
 //! Lagrange over the knots of that piece only, centred on the gap served and shifted
 //! inwards at the piece's ends (fewer than four knots in a piece: all of them). At every
 //! knot (the table nodes among them) and on both sides of every switch the interpolant
-//! passes through the exact value. α_CLmax and C_L,max keep the candidate maxima of the
-//! uniform grid (mod.rs).
+//! passes through the exact value. C_L,max is carried at the same knots (a third value: it
+//! jumps with the levels where a station's α_st breaks, and between its jumps it rises or
+//! falls with the branch: a sawtooth the candidates' cubic missed by up to 8e-4 at t/c 0.28);
+//! the pieces and the bisection are still decided by the levels alone (a C_L,max target
+//! there made the hydrofoil's build 1.6–1.8× slower: over its 2 s budget), so a switch that
+//! moves only C_L,max still makes a piece, a kink of C_L,max alone does not;
+//! α_CLmax keeps the candidate maxima of the uniform grid (mod.rs): it is an argmax, which
+//! jumps between two maxima wherever their C_L cross, and pieces between knots would blend
+//! the two.
 
 use super::{NumericalFailure, SUB};
 
-/// Values interpolated: α_onset, α_full (rad).
-pub type Values = [f64; 2];
+/// Values interpolated: α_onset, α_full (rad), C_L,max.
+pub type Values = [f64; N];
+
+/// Number of values per knot.
+pub const N: usize = 3;
 
 /// Knots closer than this (sub-steps) count as one point: a sub-node that close to a switch
 /// is represented by the switch's value on its side.
@@ -49,9 +59,9 @@ pub const TOL_ANGLE: f64 = 1.75e-5;
 /// interval (about eight times the located breaks' own uncertainty).
 pub const MIN_GAP: f64 = 1.0 / 256.0;
 
-/// Whether `a` and `b` differ by more than the targets.
-fn differ(a: &Values, b: &Values, tol: f64) -> bool {
-    (0..2).any(|n| (a[n] - b[n]).abs() > tol)
+/// Whether `a` and `b` differ by more than `tol` in any of their first `n` values.
+fn differ(a: &[f64], b: &[f64], tol: f64, n: usize) -> bool {
+    (0..n).any(|c| (a[c] - b[c]).abs() > tol)
 }
 
 /// One knot: at sub-step position `x` (global), the values just left of it and at it (the
@@ -90,12 +100,12 @@ impl Segment {
             end,
             n: n as u8,
             x: [0.0; 4],
-            v: [[0.0; 2]; 4],
+            v: [[0.0; N]; 4],
         };
         for i in 0..n {
             seg.x[i] = st[i].0;
             let den: f64 = (0..n).filter(|&q| q != i).map(|q| st[i].0 - st[q].0).product();
-            for c in 0..2 {
+            for c in 0..N {
                 seg.v[i][c] = st[i].1[c] / den;
             }
         }
@@ -105,7 +115,7 @@ impl Segment {
     #[inline]
     fn eval(&self, p: f64) -> Values {
         let n = self.n as usize;
-        let mut out = [0.0; 2];
+        let mut out = [0.0; N];
         for i in 0..n {
             let mut w = 1.0;
             for k in 0..n {
@@ -144,7 +154,7 @@ fn stencil(knots: &[Knot], x: f64) -> Vec<(f64, Values)> {
 
 /// Lagrange interpolation through `st` at `x`.
 fn lagrange(st: &[(f64, Values)], x: f64) -> Values {
-    let mut out = [0.0; 2];
+    let mut out = [0.0; N];
     for (i, (xi, vi)) in st.iter().enumerate() {
         let w: f64 = st
             .iter()
@@ -152,7 +162,7 @@ fn lagrange(st: &[(f64, Values)], x: f64) -> Values {
             .filter(|&(q, _)| q != i)
             .map(|(_, (xq, _))| (x - xq) / (xi - xq))
             .product();
-        for c in 0..2 {
+        for c in 0..N {
             out[c] += w * vi[c];
         }
     }
@@ -167,10 +177,15 @@ pub struct Levels {
     segments: Vec<Segment>,
 }
 
-/// What [`Levels::new`] needs of the table: the exact levels of the per-cycle curve at a
-/// global sub-step position (never asked exactly at a switch).
+/// What [`Levels::new`] needs of the table at a global sub-step position (never asked
+/// exactly at a switch): the exact values of the per-cycle curve (for a knot), and its
+/// levels alone (cheaper: the bisection's checks, which look at the levels only).
 pub trait Source: Sync {
     fn exact(&self, x: f64) -> Values;
+    fn levels(&self, x: f64) -> [f64; 2] {
+        let v = self.exact(x);
+        [v[0], v[1]]
+    }
 }
 
 /// Largest third difference of a level over a sub-stencil (rad) for which its uniform cubic
@@ -201,7 +216,7 @@ impl Levels {
         let mut jumps: Vec<Knot> = jumps
             .iter()
             .copied()
-            .filter(|j| differ(&j.left, &j.right, NO_JUMP))
+            .filter(|j| differ(&j.left, &j.right, NO_JUMP, N))
             .collect();
         jumps.sort_by(|a, b| a.x.total_cmp(&b.x));
         jumps.dedup_by(|a, b| (a.x - b.x).abs() <= SAME);
@@ -258,9 +273,11 @@ impl Levels {
             let err = map(2 * gaps.len(), &|q| {
                 let (a, b) = gaps_now[q / 2];
                 let x = a + (b - a) * (1 + q % 2) as f64 / 3.0;
-                let e = src.exact(x);
+                let e = src.levels(x);
                 let f = lagrange(&stencil(knots_now, x), x);
-                [if differ(&e, &f, TOL_ANGLE) { 1.0 } else { 0.0 }, 0.0]
+                let mut flag = [0.0; N];
+                flag[0] = if differ(&e, &f, TOL_ANGLE, 2) { 1.0 } else { 0.0 };
+                flag
             })?;
             let failed: Vec<(f64, f64)> = gaps
                 .iter()
@@ -369,7 +386,7 @@ mod tests {
                     v += 3e-4 + 2e-4 * (x - j).powf(0.25);
                 }
             }
-            [v, -2.0 * v]
+            [v, -2.0 * v, 0.5 * v]
         }
         fn left(&self, x: f64) -> Values {
             self.f(x - 1e-13)
@@ -432,7 +449,7 @@ mod tests {
             }
             let e = saw.f(x);
             let v = at(x).unwrap_or_else(|| saw.uniform(x));
-            worst = worst.max((0..2).map(|c| (v[c] - e[c]).abs()).fold(0.0, f64::max));
+            worst = worst.max((0..N).map(|c| (v[c] - e[c]).abs()).fold(0.0, f64::max));
             worst_uniform = worst_uniform.max((saw.uniform(x)[0] - e[0]).abs());
         }
         assert!(worst <= 2.0 * TOL_ANGLE, "worst {worst}");
@@ -448,7 +465,7 @@ mod tests {
                 .eval(k, x - k as f64, f64::from_bits(split.to_bits() - 1))
                 .expect("piecewise");
             let (er, el) = (saw.f(x), saw.left(x));
-            for c in 0..2 {
+            for c in 0..N {
                 assert!(
                     (r[c] - er[c]).abs() <= 1e-12 && (l[c] - el[c]).abs() <= 1e-12,
                     "jump {x}: {l:?} {r:?}"
@@ -479,7 +496,7 @@ mod kink_tests {
     impl Source for Kink {
         fn exact(&self, x: f64) -> Values {
             let v = 1e-3 * (x / 10.0).sin() + 4e-4 * (x - 15.4).abs();
-            [v, 0.5 * v]
+            [v, 0.5 * v, 0.25 * v]
         }
     }
 

@@ -574,22 +574,27 @@ impl SpeedTable {
     }
 }
 
-/// The table's per-cycle curve for levels.rs: its exact levels.
+/// The table's per-cycle curve for levels.rs: its exact levels and C_L,max.
 struct LevelSource<'a> {
     table: &'a SpeedTable,
     model: &'a Model,
 }
 
 impl LevelSource<'_> {
-    /// The exact levels of the per-cycle curve at position `tt` of table interval `i`.
-    fn at(&self, i: usize, tt: f64) -> levels::Values {
+    /// The per-cycle cells at position `tt` of table interval `i`.
+    fn cells(&self, i: usize, tt: f64) -> Vec<lift::Cell> {
         let t = self.table;
         let (base, w) = lagrange4(i as f64 + tt, t.nodes);
-        let cells: Vec<lift::Cell> = (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect();
+        (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect()
+    }
+
+    /// The exact values of the per-cycle curve at position `tt` of table interval `i`.
+    fn at(&self, i: usize, tt: f64) -> levels::Values {
+        let cells = self.cells(i, tt);
         let p = &self.model.params.stall;
         let m = &self.model.wing;
-        let (onset, full) = lift::levels_of(&m.stations, &cells, m.area, p.onset_fraction, p.full_fraction);
-        [onset, full]
+        let (s, _) = lift::summarize(&m.stations, &cells, m.area, p.onset_fraction, p.full_fraction);
+        [s.alpha_onset, s.alpha_full, s.cl_max]
     }
 }
 
@@ -598,6 +603,14 @@ impl levels::Source for LevelSource<'_> {
         let xn = x / SUB as f64;
         let (i, tt) = self.table.interval(xn);
         self.at(i, tt)
+    }
+
+    fn levels(&self, x: f64) -> [f64; 2] {
+        let (i, tt) = self.table.interval(x / SUB as f64);
+        let cells = self.cells(i, tt);
+        let (p, m) = (&self.model.params.stall, &self.model.wing);
+        let (onset, full) = lift::levels_of(&m.stations, &cells, m.area, p.onset_fraction, p.full_fraction);
+        [onset, full]
     }
 }
 
@@ -953,7 +966,7 @@ impl Model {
         let per_node = par_map(ns, |s| {
             let e = edges_at(s);
             let (summary, near) = lift::summarize(st, &e, area, onset, full);
-            ([summary.alpha_onset, summary.alpha_full], near)
+            ([summary.alpha_onset, summary.alpha_full, summary.cl_max], near)
         })?;
         let mut maxima: Vec<lift::MaxAt> = per_node.iter().flat_map(|(_, near)| near.iter().copied()).collect();
         maxima.sort();
@@ -1271,8 +1284,8 @@ impl Model {
         let xs = x * SUB as f64;
         let k = (xs.floor() as isize).clamp(0, t.sub_nodes as isize - 2) as usize;
         let mut summary = t.uniform_summary(x);
-        if let Some([onset, full]) = t.levels.eval(k, xs - k as f64, tt) {
-            (summary.alpha_onset, summary.alpha_full) = (onset, full);
+        if let Some([onset, full, cl_max]) = t.levels.eval(k, xs - k as f64, tt) {
+            (summary.alpha_onset, summary.alpha_full, summary.cl_max) = (onset, full, cl_max);
         }
         SpeedPoint {
             flow_speed,
