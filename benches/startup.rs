@@ -248,6 +248,13 @@ fn main() {
     );
     let mut stats: Vec<Stats> = subjects.iter().map(|_| Stats::default()).collect();
     let mut domain = 100u16;
+    if subjects.contains(&Subject::NodeWarm) && !subjects.contains(&Subject::NodeCold) {
+        // without a cold run before it the first warm start would build the table: one
+        // uncounted start fills the cache
+        let _ = std::fs::remove_dir_all(&cache);
+        run_once(Subject::NodeCold, domain, &cache, age, &mut Stats::default());
+        println!("warm-up start (fills the cache, not counted) done");
+    }
     for run in 0..runs {
         for (k, &s) in subjects.iter().enumerate() {
             if s == Subject::NodeCold {

@@ -7,7 +7,10 @@ same namespace as the participants it is to see, e.g.
 Prints one line per submessage: CLOCK_MONOTONIC seconds, source GUID prefix (first 4
 bytes, which name the vendor's participant), destination port, submessage kind, the
 writer entity (SPDP, SEDP publications / subscriptions, or user) and for DATA the sequence
-number. Plain Python, no DDS libraries; stops after SECONDS.
+number; for HEARTBEAT, ACKNACK and GAP also the reader entity (`writer>reader`, `unknown`
+for ENTITYID_UNKNOWN) and the sequence numbers: HEARTBEAT `first..last`, ACKNACK
+`ack<BASE` and the requested ones `nack[a..b]` (none: `nack[]`, the preemptive or the
+all-received form), GAP `gap START`. Plain Python, no DDS libraries; stops after SECONDS.
 """
 import socket
 import struct
@@ -16,7 +19,7 @@ import time
 
 KINDS = {0x15: 'DATA', 0x16: 'DATA_FRAG', 0x07: 'HEARTBEAT', 0x06: 'ACKNACK', 0x08: 'GAP',
          0x09: 'INFO_TS', 0x0e: 'INFO_DST', 0x01: 'PAD', 0x0c: 'INFO_SRC'}
-ENTITIES = {0x000100c2: 'spdp_w', 0x000100c7: 'spdp_r', 0x000003c2: 'sedp_pub_w',
+ENTITIES = {0x00000000: 'unknown', 0x000100c2: 'spdp_w', 0x000100c7: 'spdp_r', 0x000003c2: 'sedp_pub_w',
             0x000003c7: 'sedp_pub_r', 0x000004c2: 'sedp_sub_w', 0x000004c7: 'sedp_sub_r',
             0x000200c2: 'p2p_msg_w', 0x000200c7: 'p2p_msg_r'}
 
@@ -24,6 +27,27 @@ ENTITIES = {0x000100c2: 'spdp_w', 0x000100c7: 'spdp_r', 0x000003c2: 'sedp_pub_w'
 def entity(b):
     e = struct.unpack('>I', b)[0]
     return ENTITIES.get(e, 'user:%08x' % e)
+
+
+def seqnum(b, le):
+    high, low = struct.unpack('<iI' if le else '>iI', b)
+    return (high << 32) + low
+
+
+def sequence_numbers(kind, body, le):
+    """The sequence numbers a HEARTBEAT, ACKNACK or GAP body carries, as text."""
+    if kind == 0x07 and len(body) >= 24:
+        return ' %d..%d' % (seqnum(body[8:16], le), seqnum(body[16:24], le))
+    if kind == 0x06 and len(body) >= 20:
+        base = seqnum(body[8:16], le)
+        nbits = struct.unpack('<I' if le else '>I', body[16:20])[0]
+        words = struct.unpack(('<' if le else '>') + 'I' * ((nbits + 31) // 32),
+                              body[20:20 + 4 * ((nbits + 31) // 32)])
+        req = [base + i for i in range(nbits) if words[i // 32] & (1 << (31 - i % 32))]
+        return ' ack<%d nack[%s]' % (base, '%d..%d' % (req[0], req[-1]) if req else '')
+    if kind == 0x08 and len(body) >= 16:
+        return ' gap %d' % seqnum(body[8:16], le)
+    return ''
 
 
 def main():
@@ -62,7 +86,8 @@ def main():
                 subs.append('%s(%s #%d)' % (name, entity(body[8:12]), (sn[0] << 32) + sn[1]))
             elif kind in (0x07, 0x08, 0x06) and len(body) >= 8:
                 # HEARTBEAT, GAP, ACKNACK: readerId, then the writerId it is about
-                subs.append('%s(%s)' % (name, entity(body[4:8])))
+                subs.append('%s(%s>%s%s)' % (name, entity(body[4:8]), entity(body[0:4]),
+                                             sequence_numbers(kind, body, flags & 1)))
             elif kind not in (0x09, 0x0e, 0x01):
                 subs.append(name)
             if length == 0:
