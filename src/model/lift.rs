@@ -188,7 +188,12 @@ impl Accumulator {
     /// Adds station `st` with cell data `e`.
     #[inline(always)]
     pub fn add(&mut self, st: &Station, e: &Cell) {
-        let (f, df) = e.fraction(self.a);
+        self.add_fraction(st, e.fraction(self.a));
+    }
+
+    /// [`Self::add`] with the cell's `(f, df)` ([`Cell::fraction`] at this α) made already.
+    #[inline(always)]
+    pub fn add_fraction(&mut self, st: &Station, (f, df): (f64, f64)) {
         self.on.add_scaled(&st.on, 1.0 - f);
         self.off.add_scaled(&st.off, f);
         self.slope += (1.0 - f) * st.attached - df * (st.attached * self.a - st.stalled);

@@ -326,6 +326,34 @@ mod par_map_tests {
     }
 
     #[test]
+    fn a_bin_summed_in_two_passes_gives_the_bits_of_one_pass() {
+        let m = Model::new(&ModelParams::default().with_bumps(0.1, 36)).unwrap();
+        let (mut n, mut partial) = (0, 0);
+        for iu in 0..40 {
+            let s = m.at_speed(0.3 + 0.2 * iu as f64).unwrap();
+            for ia in -60..=60 {
+                let a = (ia as f64 * 0.5).to_radians();
+                let two = m.evaluate_at_split(&s, a, MEMBERS_SPLIT).unwrap();
+                let one = m.evaluate_at_split(&s, a, 0).unwrap();
+                for (x, y) in [
+                    (two.lift, one.lift),
+                    (two.drag, one.drag),
+                    (two.stall_fraction, one.stall_fraction),
+                    (two.lift_slope, one.lift_slope),
+                    (two.root_bending_moment, one.root_bending_moment),
+                    (two.span_center_of_pressure, one.span_center_of_pressure),
+                ] {
+                    assert_eq!(x.to_bits(), y.to_bits(), "U {} alpha {a}", s.flow_speed());
+                }
+                n += 1;
+                partial += usize::from(two.stall_fraction > 0.0 && two.stall_fraction < 1.0);
+            }
+        }
+        // the comparison covered partly stalled wings, where the passes differ in their work
+        assert!(partial > n / 4, "{partial} of {n} partly stalled");
+    }
+
+    #[test]
     fn the_worker_cap_is_restored_when_the_build_panics() {
         let before = WORKER_CAP.with(|c| c.get());
         let r = std::panic::catch_unwind(|| with_build_workers(1, || panic!("build")));
@@ -448,6 +476,13 @@ const LINEAR: u32 = 1 << 31;
 /// Flag in a bin member entry: the station or a neighbour has an override on this interval
 /// (station counts are at most 20 000, below this bit).
 const NEAR_BREAK: u16 = 1 << 15;
+
+/// Bins with at most this many members are summed in two passes (`evaluate_at`); larger
+/// ones (rare: wide cells at low speed) in one.
+const MEMBERS_SPLIT: usize = 64;
+const ATTACHED: u8 = 0;
+const PARTIAL: u8 = 1;
+const STALLED: u8 = 2;
 /// Largest third difference over a sub-stencil of a candidate's α (rad) and C_L for which
 /// its cubic interpolation is trusted: the cubic then departs from the chord through the
 /// middle nodes by at most ~6 % of these (6e-7 rad, 6e-7). A candidate whose identity
@@ -1302,6 +1337,12 @@ impl Model {
 
     /// The angle's part of the query, at a valid angle.
     fn evaluate_at(&self, s: &SpeedPoint, angle_of_attack: f64) -> Result<Prediction, QueryError> {
+        self.evaluate_at_split(s, angle_of_attack, MEMBERS_SPLIT)
+    }
+
+    /// [`Self::evaluate_at`] summing a bin's members in two passes when it has at most
+    /// `split` members (≤ [`MEMBERS_SPLIT`]), else in one: the same bits either way (tested).
+    fn evaluate_at_split(&self, s: &SpeedPoint, angle_of_attack: f64, split: usize) -> Result<Prediction, QueryError> {
         let Some(p) = &s.table else {
             return self.evaluate_direct(s.flow_speed, angle_of_attack);
         };
@@ -1313,24 +1354,58 @@ impl Model {
         let bin = &t.bins[i * BINS + ((a / BIN_WIDTH) as usize).min(BINS - 1)];
         // stations attached or stalled over the whole bin, summed at build time
         let mut acc = lift::Accumulator::with_sums(angle_of_attack, bin.on, bin.off);
-        for &m in &t.members[bin.start as usize..bin.end as usize] {
+        let members = &t.members[bin.start as usize..bin.end as usize];
+        let cell = |m: u16| {
             let j = (m & !NEAR_BREAK) as usize;
-            let st = &self.wing.stations[j];
-            let (lo, hi) = bounds[j];
-            if a <= lo {
-                acc.add_attached(st);
-                continue;
-            }
-            if a >= hi {
-                acc.add_stalled(st);
-                continue;
-            }
-            let e = if m & NEAR_BREAK == 0 {
+            if m & NEAR_BREAK == 0 {
                 t.cell_cubic(j, base, &w)
             } else {
                 t.cell(j, base, &w, i, tt)
-            };
-            acc.add(st, &e);
+            }
+        };
+        if members.len() <= split.min(MEMBERS_SPLIT) {
+            // The same sums in the same order, in two passes: first the stalled fractions
+            // of the stations whose cells straddle |α| (independent of each other, so the
+            // square roots and divisions overlap instead of waiting behind the branches
+            // and the running sums), then every member added in order.
+            let mut frac = [(0.0, 0.0); MEMBERS_SPLIT];
+            let mut kind = [0u8; MEMBERS_SPLIT];
+            for (k, &m) in members.iter().enumerate() {
+                let (lo, hi) = bounds[(m & !NEAR_BREAK) as usize];
+                kind[k] = if a <= lo {
+                    ATTACHED
+                } else if a >= hi {
+                    STALLED
+                } else {
+                    PARTIAL
+                };
+            }
+            for (k, &m) in members.iter().enumerate() {
+                if kind[k] == PARTIAL {
+                    frac[k] = cell(m).fraction(a);
+                }
+            }
+            for (k, &m) in members.iter().enumerate() {
+                let st = &self.wing.stations[(m & !NEAR_BREAK) as usize];
+                match kind[k] {
+                    ATTACHED => acc.add_attached(st),
+                    STALLED => acc.add_stalled(st),
+                    _ => acc.add_fraction(st, frac[k]),
+                }
+            }
+        } else {
+            for &m in members {
+                let j = (m & !NEAR_BREAK) as usize;
+                let st = &self.wing.stations[j];
+                let (lo, hi) = bounds[j];
+                if a <= lo {
+                    acc.add_attached(st);
+                } else if a >= hi {
+                    acc.add_stalled(st);
+                } else {
+                    acc.add(st, &cell(m));
+                }
+            }
         }
         Ok(self.finish(
             s.flow_speed,
