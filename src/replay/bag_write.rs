@@ -275,11 +275,7 @@ impl BagWriter {
             .compression(compression.mcap())
             // no compression threads: the same bytes on every machine
             .compression_threads(0)
-            .chunk_size(Some(1 << 20))
-            // chunk CRCs yes, the whole data section's no: what `ros2 bag record` writes
-            // (the C++ writer's `enableDataCRC` is off by default; DataEnd's CRC 0 means
-            // "not computed"), and every byte is already covered by its chunk's CRC
-            .calculate_data_section_crc(false);
+            .chunk_size(Some(1 << 20));
         let m = opts
             .create(BufWriter::with_capacity(1 << 20, Writeback::new(f)))
             .map_err(|e| ReplayError::output(&path, e))?;
