@@ -390,3 +390,41 @@ fn kinematic_inputs_peer_to_peer() {
     let want = kinematic_flow([2.0, 0.0, 0.0], [0.0, 0.0, 0.5], [0.5, 0.0, 0.0], 0.1, FIN_POSITION);
     assert_kinematic_prediction(&p, want, 1000, "over Zenoh");
 }
+
+#[test]
+fn sim_time_from_clock_peer_to_peer() {
+    assert_isolated();
+    let d = unique_domain_id(BASE);
+    // use_sim_time over Zenoh: the peer publishes /clock (rosgraph_msgs/Clock, rosidl's
+    // hash) from 500 s on in 50 ms steps, each followed by the two inputs; the node stamps
+    // its predictions with that clock (before the first /clock its time is 0), as
+    // node_rclpy's rclpy_clock_drives_sim_time checks over DDS
+    let ep = "tcp/127.0.0.1:7453";
+    let override_ = format!("connect/endpoints=[\"{ep}\"]");
+    let peer = PeerProc::start("zenoh_peer.py", d, &["simtime", ep, "peer"]);
+    let _n = zenoh_node(
+        d,
+        &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"],
+        &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())],
+    );
+    let l = peer.next("simtime", Duration::from_secs(90)).expect("simtime summary");
+    let (lo, hi) = (l["first_clock"].as_i64().unwrap(), l["last_clock"].as_i64().unwrap());
+    let sim: Vec<i64> = l["stamps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .filter(|t| *t != 0)
+        .collect();
+    // 2 s of sim time at 20 clock steps per s, two inputs each: dozens of predictions
+    assert!(sim.len() >= 20, "{l}");
+    for t in &sim {
+        assert!(
+            *t >= lo && *t <= hi,
+            "stamp {t} outside the published sim time [{lo}, {hi}]: {l}"
+        );
+    }
+    // the stamps follow the clock: the last is within a step or two of the last /clock
+    let last = *sim.iter().max().unwrap();
+    assert!(hi - last <= 200_000_000, "last stamp {last}, last clock {hi}");
+}

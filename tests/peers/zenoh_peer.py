@@ -320,6 +320,38 @@ def kinematic(endpoint, mode, case):
     raise SystemExit(f"no prediction stamped {want} for {case}")
 
 
+def simtime(endpoint, mode):
+    """/clock (rosgraph_msgs/Clock) from 500 s in 50 ms steps, each step followed by the two
+    inputs, until predictions come and 2 s of sim time more; prints the sim-time range sent
+    and the stamps of every prediction (the node runs with use_sim_time)."""
+    ts = typestore()
+    s = session(endpoint, mode)
+    preds = Predictions(s, ts)
+    put = float_publishers(s, ts)
+    cp = s.declare_publisher(key("/clock", "rosgraph_msgs", "msg", "Clock"))
+    _tok = own_token(s, "MP", "/clock", "rosgraph_msgs", "Clock", "::,10:,:,:,,")
+    ca = Attach()
+    T = ts.types
+    wait_tokens(s, ["%clock/rosgraph_msgs::msg::dds_::Clock_/", "%flow_speed/", "%lift_prediction/"])
+    time.sleep(1.0)
+    first = t = 500 * 10**9
+    t0 = time.time()
+    end = None
+    while time.time() - t0 < 30.0 and (end is None or t <= end):
+        c = T["rosgraph_msgs/msg/Clock"](clock=T["builtin_interfaces/msg/Time"](sec=t // 10**9, nanosec=t % 10**9))
+        cp.put(bytes(ts.serialize_cdr(c, "rosgraph_msgs/msg/Clock")), attachment=ca.next())
+        put("flow_speed", 2.0)
+        put("angle_of_attack", 0.1)
+        time.sleep(0.025)
+        if end is None and preds.count() > 0:
+            end = t + 2 * 10**9
+        t += 50_000_000
+    time.sleep(0.3)
+    with preds.cv:
+        stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for (m, *_r) in preds.items]
+    out(kind="simtime", first_clock=first, last_clock=t - 50_000_000, stamps=stamps)
+
+
 def curve(endpoint, mode):
     ts = typestore()
     s = session(endpoint, mode)
@@ -425,6 +457,8 @@ def main():
         outputs(endpoint, mode, sys.argv[4], sys.argv[5])
     elif cmd == "kinematic":
         kinematic(endpoint, mode, sys.argv[4])
+    elif cmd == "simtime":
+        simtime(endpoint, mode)
     elif cmd == "curve":
         curve(endpoint, mode)
     elif cmd == "params":
