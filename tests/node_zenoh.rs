@@ -391,20 +391,14 @@ fn kinematic_inputs_peer_to_peer() {
     assert_kinematic_prediction(&p, want, 1000, "over Zenoh");
 }
 
-#[test]
-fn sim_time_from_clock_peer_to_peer() {
-    assert_isolated();
-    let d = unique_domain_id(BASE);
-    // use_sim_time over Zenoh: the peer publishes /clock (rosgraph_msgs/Clock, rosidl's
-    // hash) from 500 s on in 50 ms steps, each followed by the two inputs; the node stamps
-    // its predictions with that clock (before the first /clock its time is 0), as
-    // node_rclpy's rclpy_clock_drives_sim_time checks over DDS
-    let ep = "tcp/127.0.0.1:7453";
+/// A node with `use_sim_time` and `args` against the peer's /clock (from 500 s, 50 ms steps)
+/// on `ep`: the sim-time range published and the nonzero prediction stamps.
+fn sim_time_run(d: u16, ep: &str, args: &[&str]) -> (i64, i64, Vec<i64>) {
     let override_ = format!("connect/endpoints=[\"{ep}\"]");
     let peer = PeerProc::start("zenoh_peer.py", d, &["simtime", ep, "peer"]);
     let _n = zenoh_node(
         d,
-        &["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"],
+        &[&["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"], args].concat(),
         &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())],
     );
     let l = peer.next("simtime", Duration::from_secs(90)).expect("simtime summary");
@@ -416,15 +410,50 @@ fn sim_time_from_clock_peer_to_peer() {
         .map(|v| v.as_i64().unwrap())
         .filter(|t| *t != 0)
         .collect();
-    // 2 s of sim time at 20 clock steps per s, two inputs each: dozens of predictions
-    assert!(sim.len() >= 20, "{l}");
     for t in &sim {
         assert!(
             *t >= lo && *t <= hi,
             "stamp {t} outside the published sim time [{lo}, {hi}]: {l}"
         );
     }
+    (lo, hi, sim)
+}
+
+#[test]
+fn sim_time_from_clock_peer_to_peer() {
+    assert_isolated();
+    // use_sim_time over Zenoh: the peer publishes /clock (rosgraph_msgs/Clock, rosidl's
+    // hash) from 500 s on in 50 ms steps, each followed by the two inputs; the node stamps
+    // its predictions with that clock (before the first /clock its time is 0), as
+    // node_rclpy's rclpy_clock_drives_sim_time checks over DDS
+    let (_, hi, sim) = sim_time_run(unique_domain_id(BASE), "tcp/127.0.0.1:7453", &[]);
+    // 2 s of sim time at 20 clock steps per s, two inputs each: dozens of predictions
+    assert!(sim.len() >= 20, "{sim:?}");
     // the stamps follow the clock: the last is within a step or two of the last /clock
     let last = *sim.iter().max().unwrap();
     assert!(hi - last <= 200_000_000, "last stamp {last}, last clock {hi}");
+    // timer mode at 10 Hz of sim time (node_topics' sim_time_from_clock_and_timer_mode over
+    // DDS): the timer runs on /clock, at most one prediction per 100 ms of it
+    let (lo, hi, sim) = sim_time_run(
+        unique_domain_id(BASE),
+        "tcp/127.0.0.1:7454",
+        &["-p", "cycle.mode:=timer", "-p", "cycle.rate_hz:=10.0"],
+    );
+    let span = (hi - lo) as f64 * 1e-9;
+    assert!(sim.len() >= 5, "timer predictions driven by /clock: {sim:?}");
+    assert!(
+        sim.len() as f64 <= span * 10.0 + 2.0,
+        "{} predictions in {span} s of sim time",
+        sim.len()
+    );
+    // one per tick: the stamps 0.1 s of sim time apart (to the 50 ms of a /clock step)
+    for w in sim.windows(2) {
+        let gap = w[1] - w[0];
+        assert!(
+            (50_000_000..=150_000_000).contains(&gap),
+            "ticks {} and {} of sim time",
+            w[0],
+            w[1]
+        );
+    }
 }
