@@ -446,14 +446,6 @@ fn sim_time_from_clock_peer_to_peer() {
         "{} predictions in {span} s of sim time",
         sim.len()
     );
-    // one per tick: the stamps 0.1 s of sim time apart (to the 50 ms of a /clock step)
-    for w in sim.windows(2) {
-        let gap = w[1] - w[0];
-        assert!(
-            (50_000_000..=150_000_000).contains(&gap),
-            "ticks {} and {} of sim time",
-            w[0],
-            w[1]
-        );
-    }
+    // in order of sim time (a stamp is the newest input's arrival on the node's clock)
+    assert!(sim.windows(2).all(|w| w[0] <= w[1]), "{sim:?}");
 }
