@@ -35,6 +35,13 @@ fn zenoh_node(d: u16, args: &[&str], envs: &[(&str, &str)]) -> NodeProc {
     n
 }
 
+/// [`zenoh_node`] connecting to `ep` (ZENOH_CONFIG_OVERRIDE `connect/endpoints`): a router
+/// there or a peer listening there.
+fn zenoh_node_to(d: u16, ep: &str, args: &[&str]) -> NodeProc {
+    let override_ = format!("connect/endpoints=[\"{ep}\"]");
+    zenoh_node(d, args, &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())])
+}
+
 /// A Zenoh router (Python) on tcp/127.0.0.1:`port`.
 fn router(d: u16, port: u16) -> PeerProc {
     let r = PeerProc::start("zenoh_peer.py", d, &["router", &port.to_string()]);
@@ -266,13 +273,8 @@ fn stale_inputs_peer_to_peer_without_a_router() {
     let d = unique_domain_id(BASE);
     // the peer listens, the node connects to it directly (ZENOH_CONFIG_OVERRIDE), no router
     let ep = "tcp/127.0.0.1:7451";
-    let override_ = format!("connect/endpoints=[\"{ep}\"]");
     let peer = PeerProc::start("zenoh_peer.py", d, &["predict", ep, "peer", "2.0,0.1;2.1,0.12", "0.5"]);
-    let n = zenoh_node(
-        d,
-        &["-p", "inputs.timeout:=0.2"],
-        &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())],
-    );
+    let n = zenoh_node_to(d, ep, &["-p", "inputs.timeout:=0.2"]);
     let log = n.log_text();
     assert!(
         log.contains(&format!("connect [\"{ep}\"]")) && log.contains("routers 0"),
@@ -296,16 +298,15 @@ fn wrench_diagnostics_and_a_remapped_topic_through_a_second_router() {
     // router holds 7447); the prediction topic remapped, the frame set
     let ep = "tcp/127.0.0.1:7461";
     let _r = router(d, 7461);
-    let override_ = format!("connect/endpoints=[\"{ep}\"]");
-    let n = zenoh_node(
+    let n = zenoh_node_to(
         d,
+        ep,
         &[
             "-r",
             "lift_prediction:=port/lift_prediction",
             "-p",
             "output.frame_id:=fin",
         ],
-        &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())],
     );
     let log = n.log_text();
     assert!(log.contains("routers 1"), "{log}");
@@ -377,13 +378,12 @@ fn kinematic_inputs_peer_to_peer() {
     // inputs.mode kinematic over Zenoh: TwistStamped, Vector3Stamped and JointState on
     // rmw_zenoh keys with rosidl's hashes (the peer listens, the node connects to it)
     let ep = "tcp/127.0.0.1:7452";
-    let override_ = format!("connect/endpoints=[\"{ep}\"]");
     let peer = PeerProc::start(
         "zenoh_peer.py",
         d,
         &["kinematic", ep, "peer", "2,0,0,0,0,0.5|0.5,0,0|port_fin=0.1"],
     );
-    let _n = zenoh_node(d, &KINEMATIC_FIN_ARGS, &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())]);
+    let _n = zenoh_node_to(d, ep, &KINEMATIC_FIN_ARGS);
     let l = peer.next("prediction", Duration::from_secs(90)).expect("prediction");
     let p = to_prediction(&l["msg"]);
     // the README's worked example: yaw rate, current and deflection together
@@ -394,12 +394,11 @@ fn kinematic_inputs_peer_to_peer() {
 /// A node with `use_sim_time` and `args` against the peer's /clock (from 500 s, 50 ms steps)
 /// on `ep`: the sim-time range published and the nonzero prediction stamps.
 fn sim_time_run(d: u16, ep: &str, args: &[&str]) -> (i64, i64, Vec<i64>) {
-    let override_ = format!("connect/endpoints=[\"{ep}\"]");
     let peer = PeerProc::start("zenoh_peer.py", d, &["simtime", ep, "peer"]);
-    let _n = zenoh_node(
+    let _n = zenoh_node_to(
         d,
+        ep,
         &[&["-p", "use_sim_time:=true", "-p", "inputs.timeout:=1000.0"], args].concat(),
-        &[("ZENOH_CONFIG_OVERRIDE", override_.as_str())],
     );
     let l = peer.next("simtime", Duration::from_secs(90)).expect("simtime summary");
     let (lo, hi) = (l["first_clock"].as_i64().unwrap(), l["last_clock"].as_i64().unwrap());

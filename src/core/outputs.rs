@@ -129,6 +129,31 @@ mod tests {
     }
 
     #[test]
+    fn numbers_are_the_message_fields_in_message_order() {
+        // the replay encodes `numbers` as the message's float64 fields: the same order as
+        // `to_message` fills them and `LiftPrediction::numbers` lists them
+        // a bumped wing, partly stalled: every field a different number, so that a swap
+        // cannot pass unseen
+        let mut params = crate::model::ModelParams::smooth().with_bumps(0.1, 12);
+        params.numerics.stations = 64;
+        let m = crate::model::Model::new(&params).unwrap();
+        let distinct = |p: &crate::model::Prediction| {
+            let mut bits = numbers(p).map(f64::to_bits).to_vec();
+            bits.sort_unstable();
+            bits.dedup();
+            bits.len() == 13
+        };
+        let p = (0..60)
+            .map(|k| m.evaluate(2.0, 0.1 + 0.005 * k as f64).unwrap())
+            .find(distinct)
+            .expect("a prediction with 13 distinct numbers");
+        let want = to_message(&p, 7, "f", 0, "ok".into())
+            .numbers()
+            .map(|(_, x)| x.to_bits());
+        assert_eq!(numbers(&p).map(f64::to_bits), want);
+    }
+
+    #[test]
     fn wrench_at_zero_alpha_is_lift_along_y_and_drag_along_minus_x() {
         // α = 0: the flow comes along −x, so drag is −x and lift +y (the mapping must
         // hold for any L, D, even though a real wing has L = 0 there)

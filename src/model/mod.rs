@@ -483,6 +483,19 @@ const MEMBERS_SPLIT: usize = 64;
 const ATTACHED: u8 = 0;
 const PARTIAL: u8 = 1;
 const STALLED: u8 = 2;
+
+/// A bin member at |α| = `a` with its bounds `(lo, hi)` in the speed interval: attached at
+/// or below `lo`, stalled at or above `hi`, partly stalled between.
+#[inline(always)]
+fn member_kind(a: f64, (lo, hi): (f64, f64)) -> u8 {
+    if a <= lo {
+        ATTACHED
+    } else if a >= hi {
+        STALLED
+    } else {
+        PARTIAL
+    }
+}
 /// Largest third difference over a sub-stencil of a candidate's α (rad) and C_L for which
 /// its cubic interpolation is trusted: the cubic then departs from the chord through the
 /// middle nodes by at most ~6 % of these (6e-7 rad, 6e-7). A candidate whose identity
@@ -1371,14 +1384,7 @@ impl Model {
             let mut frac = [(0.0, 0.0); MEMBERS_SPLIT];
             let mut kind = [0u8; MEMBERS_SPLIT];
             for (k, &m) in members.iter().enumerate() {
-                let (lo, hi) = bounds[(m & !NEAR_BREAK) as usize];
-                kind[k] = if a <= lo {
-                    ATTACHED
-                } else if a >= hi {
-                    STALLED
-                } else {
-                    PARTIAL
-                };
+                kind[k] = member_kind(a, bounds[(m & !NEAR_BREAK) as usize]);
             }
             for (k, &m) in members.iter().enumerate() {
                 if kind[k] == PARTIAL {
@@ -1397,13 +1403,10 @@ impl Model {
             for &m in members {
                 let j = (m & !NEAR_BREAK) as usize;
                 let st = &self.wing.stations[j];
-                let (lo, hi) = bounds[j];
-                if a <= lo {
-                    acc.add_attached(st);
-                } else if a >= hi {
-                    acc.add_stalled(st);
-                } else {
-                    acc.add(st, &cell(m));
+                match member_kind(a, bounds[j]) {
+                    ATTACHED => acc.add_attached(st),
+                    STALLED => acc.add_stalled(st),
+                    _ => acc.add(st, &cell(m)),
                 }
             }
         }

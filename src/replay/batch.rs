@@ -222,10 +222,15 @@ fn part(
             }
             Pending::Evaluate(r) => {
                 let o = r.outcome_reusing(model, &mut speed);
-                let numbers = o.numbers();
                 let stamp = crate::msgs::Time::from_nanos(o.stamp);
-                cdr::encode_lift_prediction(stamp, frame_id, &numbers, o.status, &o.text, &mut buf).map_err(failed)?;
-                (o.status, numbers[4], keep.then(|| Box::new(o.into_message(frame_id))))
+                cdr::encode_lift_prediction(stamp, frame_id, &o.numbers(), o.status, &o.text, &mut buf)
+                    .map_err(failed)?;
+                let stall_fraction = o.prediction.as_ref().map_or(0.0, |p| p.stall_fraction);
+                (
+                    o.status,
+                    stall_fraction,
+                    keep.then(|| Box::new(o.into_message(frame_id))),
+                )
             }
         };
         encoded.push(Encoded {
