@@ -9,11 +9,18 @@
 //!   echo        an rclpy node republishing angle_of_attack as a LiftPrediction (baseline)
 //!   node-cold   flipper_lift with its model cache empty (the table is built)
 //!   node-warm   flipper_lift with the cache the cold run of the same run wrote
-//!   node-nocache  flipper_lift with model_cache.enabled false (today's start-up)
-//! and, once per run on the warm and the uncached node, a geometry change: `set_parameters
-//! wing.semi_span` to a span not used before (a cache miss) from a second rclpy process,
-//! timed from the request going out to its answer and to the first prediction of the new
-//! model; on the warm node then back to the start-up span (a cache hit), timed the same way.
+//!   node-nocache  flipper_lift with model_cache.enabled false (no table to read: the node
+//!               predicts by the direct computation until its table is built)
+//!   node-wait   model_cache.enabled false and model_cache.direct_while_building false: the
+//!               node comes up only with its table (the start-up before the direct phase)
+//! and, once per run on the warm, the uncached and the waiting node, a geometry change:
+//! `set_parameters wing.semi_span` to a span not used before (a cache miss) from a second
+//! rclpy process, timed from the request going out to its answer and to the first
+//! prediction of the new model, and from the node's log line saying it received the request
+//! ("building model generation", read from its stderr) to that prediction: the node's own
+//! part, without the fresh rclpy process's service discovery (which now and then delays the
+//! request itself by up to a second, and the answer by 3 s); on the warm node then back to
+//! the start-up span (a cache hit), timed the same way.
 //!
 //! DDS multicasts on every interface: runs only in a loopback-only network namespace.
 //!   cargo bench --no-run --offline --bench startup        (outside: build)
@@ -98,6 +105,7 @@ enum Subject {
     NodeCold,
     NodeWarm,
     NodeNoCache,
+    NodeWait,
 }
 
 impl Subject {
@@ -107,6 +115,7 @@ impl Subject {
             Subject::NodeCold => "node-cold",
             Subject::NodeWarm => "node-warm",
             Subject::NodeNoCache => "node-nocache",
+            Subject::NodeWait => "node-wait",
         }
     }
 }
@@ -117,6 +126,7 @@ struct Stats {
     first: Vec<f64>,
     set_answer: Vec<f64>,
     set_first: Vec<f64>,
+    set_node: Vec<f64>,
     hit_answer: Vec<f64>,
     hit_first: Vec<f64>,
 }
@@ -149,11 +159,13 @@ fn run_once(subject: Subject, domain: u16, cache: &Path, age: Duration, stats: &
             (p, rx, "\"ready\"")
         }
         _ => {
-            let enabled = subject != Subject::NodeNoCache;
+            let enabled = !matches!(subject, Subject::NodeNoCache | Subject::NodeWait);
+            let direct = subject != Subject::NodeWait;
             let mut c = Command::new(env!("CARGO_BIN_EXE_flipper_lift"));
             c.args(["node", "--ros-args", "-p", "inputs.timeout:=100.0"])
                 .args(["-p", &format!("model_cache.enabled:={enabled}")])
                 .args(["-p", &format!("model_cache.dir:={}", cache.display())])
+                .args(["-p", &format!("model_cache.direct_while_building:={direct}")])
                 .env("ROS_DOMAIN_ID", domain.to_string())
                 .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
                 .env_remove("RCUTILS_CONSOLE_OUTPUT_FORMAT")
@@ -165,6 +177,8 @@ fn run_once(subject: Subject, domain: u16, cache: &Path, age: Duration, stats: &
         }
     };
     let first = wait_for(&ctl, "\"first\"", Duration::from_secs(30)).expect("first prediction");
+    let model_line = (subject != Subject::Echo)
+        .then(|| wait_for(&ready_rx, "model ready in", Duration::from_secs(5)).expect("model line"));
     let ready = wait_for(&ready_rx, ready_pat, Duration::from_secs(5)).expect("ready line");
     let ready_t = if subject == Subject::Echo {
         json_t(&ready.1)
@@ -173,15 +187,23 @@ fn run_once(subject: Subject, domain: u16, cache: &Path, age: Duration, stats: &
     };
     stats.ready.push((ready_t - t0) as f64 * 1e-9);
     stats.first.push((json_t(&first.1) - t0) as f64 * 1e-9);
+    // a node that came up without its table: wait for it (so that the cold run writes the
+    // cache the warm run reads, and the switch to the table, a change of C_L in the 6th
+    // digit, is not taken for the geometry change's first prediction below)
+    let direct = !matches!(subject, Subject::Echo | Subject::NodeWait);
+    if direct && !model_line.is_some_and(|l| l.1.contains("read from the model cache")) {
+        wait_for(&ready_rx, "speed table ready", Duration::from_secs(60)).expect("table line");
+    }
 
-    if matches!(subject, Subject::NodeWarm | Subject::NodeNoCache) {
+    if matches!(subject, Subject::NodeWarm | Subject::NodeNoCache | Subject::NodeWait) {
         // a span not used before: a cache miss, a fresh build
-        let (a, f) = geometry_change(domain, &ctl, 3.6 + 0.001 * domain as f64);
+        let (a, f, n) = geometry_change(domain, &ctl, &ready_rx, 3.6 + 0.001 * domain as f64, direct);
         stats.set_answer.push(a);
         stats.set_first.push(f);
+        stats.set_node.push(n);
         if subject == Subject::NodeWarm {
             // back to the start-up geometry (3.6 m, params/humpback_flipper.yaml): a cache hit
-            let (a, f) = geometry_change(domain, &ctl, 3.6);
+            let (a, f, _) = geometry_change(domain, &ctl, &ready_rx, 3.6, false);
             stats.hit_answer.push(a);
             stats.hit_first.push(f);
         }
@@ -190,8 +212,16 @@ fn run_once(subject: Subject, domain: u16, cache: &Path, age: Duration, stats: &
 }
 
 /// Sets `wing.semi_span` from a fresh rclpy process: seconds from the request going out to
-/// its answer and to the controller's first prediction of the new model.
-fn geometry_change(domain: u16, ctl: &Receiver<(i64, String)>, span: f64) -> (f64, f64) {
+/// its answer and to the controller's first prediction of the new model, and from the
+/// node's "building model generation" line (`node`: its stderr) to that prediction; with
+/// `table_after`, then waits for the node's switch to the new geometry's table.
+fn geometry_change(
+    domain: u16,
+    ctl: &Receiver<(i64, String)>,
+    node: &Receiver<(i64, String)>,
+    span: f64,
+    table_after: bool,
+) -> (f64, f64, f64) {
     let (_set, set) = peer(domain, &["setparam", "wing.semi_span", &format!("{span}")]);
     let sent = wait_for(&set, "set_sent", Duration::from_secs(30)).expect("set_sent");
     let answer = wait_for(&set, "set_result", Duration::from_secs(60)).expect("set_result");
@@ -202,9 +232,14 @@ fn geometry_change(domain: u16, ctl: &Receiver<(i64, String)>, span: f64) -> (f6
     let changed = std::iter::from_fn(|| wait_for(ctl, "\"pred\"", Duration::from_secs(30)))
         .find(|(_, l)| json_t(l) > t_sent)
         .expect("prediction of the new model");
+    let received = wait_for(node, "building model generation", Duration::from_secs(5)).expect("request line");
+    if table_after {
+        wait_for(node, "speed table ready", Duration::from_secs(60)).expect("table line");
+    }
     (
         (json_t(&answer.1) - t_sent) as f64 * 1e-9,
         (json_t(&changed.1) - t_sent) as f64 * 1e-9,
+        (json_t(&changed.1) - received.0) as f64 * 1e-9,
     )
 }
 
@@ -233,6 +268,7 @@ fn main() {
     let mut subjects = vec![
         Subject::Echo,
         Subject::NodeNoCache,
+        Subject::NodeWait,
         Subject::NodeCold,
         Subject::NodeWarm,
     ];
@@ -284,6 +320,11 @@ fn main() {
                 "{:<13} set_parameters -> new model's first prediction: {}",
                 s.name(),
                 summary(&st.set_first)
+            );
+            println!(
+                "{:<13} request at the node -> new model's first prediction: {}",
+                s.name(),
+                summary(&st.set_node)
             );
         }
         if !st.hit_answer.is_empty() {

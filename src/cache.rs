@@ -111,6 +111,14 @@ impl TableCache {
     /// The model of `params`, its table read from the cache when a valid file is there,
     /// else built (and written).
     pub fn model(&self, params: &ModelParams, downwash: Downwash) -> Result<(Model, Report), GeometryError> {
+        let (m, r) = self.staged(params, downwash)?.finish()?;
+        Ok((m, r.expect("a cache's build has a report")))
+    }
+
+    /// [`Self::model`] in two stages: the model with its table when a valid file is there,
+    /// else the model without it (the direct computation, usable at once) and the rest of
+    /// the build.
+    pub fn staged(&self, params: &ModelParams, downwash: Downwash) -> Result<Staged, GeometryError> {
         let key = table_key(params, downwash);
         let path = self.path(&key);
         let mut model = Model::without_table(params, downwash)?;
@@ -127,31 +135,22 @@ impl TableCache {
             Err(e) => Outcome::Rebuilt(format!("cannot read: {e}")),
             Ok(bytes) => match model.install_table_image(&bytes, &key) {
                 Ok(()) => {
-                    return Ok((
+                    return Ok(Staged::Ready(
                         model,
-                        Report {
+                        Some(Report {
                             outcome: Outcome::Hit,
                             path,
                             write_error: None,
-                        },
+                        }),
                     ));
                 }
                 Err(why) => Outcome::Rebuilt(why),
             },
         };
-        model.build_speed_table()?;
-        let write_error = model
-            .table_image(&key)
-            .and_then(|bytes| self.write(&path, &bytes))
-            .err();
-        Ok((
+        Ok(Staged::Interim(Rest {
             model,
-            Report {
-                outcome,
-                path,
-                write_error,
-            },
-        ))
+            cache: Some((self.clone(), key, outcome)),
+        }))
     }
 
     /// Writes `bytes` (a table image) as `path` (temporary file, then rename), then prunes.
@@ -196,22 +195,75 @@ impl TableCache {
     }
 }
 
-/// The model of `params` with the full downwash: through `cache` when there is one (with
-/// its report), else built.
-pub fn build(cache: Option<&TableCache>, params: &ModelParams) -> Result<(Model, Option<Report>), GeometryError> {
-    match cache {
-        Some(c) => c.model(params, Downwash::Full).map(|(m, r)| (m, Some(r))),
-        None => Model::new(params).map(|m| (m, None)),
+/// A model build in two stages ([`staged`]).
+#[derive(Debug)]
+pub enum Staged {
+    /// The model with its speed table (read from the cache), and the cache's report.
+    Ready(Model, Option<Report>),
+    /// No usable table: the model is there without it ([`Rest::interim`]), the table is
+    /// still to build ([`Rest::finish`]).
+    Interim(Rest),
+}
+
+impl Staged {
+    /// Both stages at once: the model with its speed table.
+    pub fn finish(self) -> Result<(Model, Option<Report>), GeometryError> {
+        match self {
+            Staged::Ready(m, r) => Ok((m, r)),
+            Staged::Interim(rest) => rest.finish(),
+        }
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// The rest of a build whose table is not cached: the model without its table, and where
+/// the table goes once built.
+#[derive(Debug)]
+pub struct Rest {
+    model: Model,
+    cache: Option<(TableCache, [u8; 32], Outcome)>,
+}
 
-    #[test]
-    fn settings() {
-        assert_eq!(TableCache::from_settings(false, "/x"), None);
-        assert_eq!(TableCache::from_settings(true, "/x"), Some(TableCache::new("/x")));
+impl Rest {
+    /// The model without its speed table: [`Model::evaluate`] is then the direct
+    /// computation (milliseconds a query instead of a microsecond, the same model).
+    pub fn interim(&self) -> Model {
+        self.model.clone()
     }
+
+    /// Builds the table (seconds on large geometries) and writes it to the cache, if any.
+    pub fn finish(self) -> Result<(Model, Option<Report>), GeometryError> {
+        let Rest { mut model, cache } = self;
+        model.build_speed_table()?;
+        let Some((c, key, outcome)) = cache else {
+            return Ok((model, None));
+        };
+        let path = c.path(&key);
+        let write_error = model.table_image(&key).and_then(|bytes| c.write(&path, &bytes)).err();
+        Ok((
+            model,
+            Some(Report {
+                outcome,
+                path,
+                write_error,
+            }),
+        ))
+    }
+}
+
+/// The model of `params` with the full downwash in two stages: through `cache` when there
+/// is one, else without one.
+pub fn staged(cache: Option<&TableCache>, params: &ModelParams) -> Result<Staged, GeometryError> {
+    match cache {
+        Some(c) => c.staged(params, Downwash::Full),
+        None => Ok(Staged::Interim(Rest {
+            model: Model::without_table(params, Downwash::Full)?,
+            cache: None,
+        })),
+    }
+}
+
+/// The model of `params` with the full downwash: through `cache` when there is one (with
+/// its report), else built.
+pub fn build(cache: Option<&TableCache>, params: &ModelParams) -> Result<(Model, Option<Report>), GeometryError> {
+    staged(cache, params)?.finish()
 }

@@ -145,6 +145,24 @@ fn colcon_workspace_builds_installs_and_runs_as_a_node() {
         .stderr(std::fs::File::create(&log).unwrap())
         .spawn()
         .expect("start the installed node");
+    // its numbers are compared with the library's table path to rounding: wait until the
+    // table is in (read from the test model cache, or built while the node served the
+    // direct computation)
+    let t0 = std::time::Instant::now();
+    while t0.elapsed() < Duration::from_secs(120) && matches!(node.try_wait(), Ok(None)) {
+        let text = std::fs::read_to_string(&log).unwrap_or_default();
+        if [
+            "speed table read from the model cache",
+            "speed table ready",
+            "speed table built",
+        ]
+        .iter()
+        .any(|l| text.contains(l))
+        {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let lines = run_peer(
         "rclpy_peer.py",
         d,

@@ -43,3 +43,40 @@ fn a_kept_speed_point_gives_what_evaluate_gives() {
     p.bumps.wavelength = 0.1;
     check(&Model::new(&p).unwrap(), "rectangular, span bumps");
 }
+
+/// A model without a speed table answers `evaluate` by the direct computation, keeping the
+/// speed part of the last query ([`Model::evaluate`]'s fallback, what the node serves while
+/// its table is built): every answer must be bit for bit `evaluate_direct`'s, whether the
+/// speed repeats (a kept part), changes, comes back, or falls below the speed floor (two
+/// speeds, one stall speed, different flags), and from several threads at once.
+#[test]
+fn without_a_table_evaluate_is_the_direct_computation_bit_for_bit() {
+    let m = Model::without_table(&ModelParams::default(), flipper_lift::model::Downwash::Full).unwrap();
+    assert!(!m.has_speed_table());
+    let floor = ModelParams::default().stall.speed_floor;
+    let speeds = [2.0, 2.0, 0.7, 2.0, 0.5 * floor, 0.25 * floor, floor, 6.0, 6.0];
+    let angles = [0.1, -0.2, 0.3, 0.1, 0.05, 0.4, 0.2, -0.35, 0.0];
+    for (&u, &a) in speeds.iter().zip(&angles) {
+        for da in [0.0, 0.013, -0.29] {
+            let memo = m.evaluate(u, a + da).unwrap();
+            let direct = m.evaluate_direct(u, a + da).unwrap();
+            assert_eq!(bits(&memo), bits(&direct), "U {u} alpha {}", a + da);
+        }
+    }
+    // one shared model, two threads alternating two speeds: each answer still its own
+    std::thread::scope(|s| {
+        for (u, a) in [(1.5, 0.15), (3.0, 0.25)] {
+            let m = &m;
+            s.spawn(move || {
+                for k in 0..3 {
+                    let alpha = a + 0.01 * k as f64;
+                    assert_eq!(
+                        bits(&m.evaluate(u, alpha).unwrap()),
+                        bits(&m.evaluate_direct(u, alpha).unwrap()),
+                        "U {u} alpha {alpha}"
+                    );
+                }
+            });
+        }
+    });
+}

@@ -250,3 +250,84 @@ fn lift_prediction_round_trips_through_rclpy() {
     }
     assert_eq!(back.expect("echo from rclpy"), sent);
 }
+
+/// The log time (s since the epoch, as in `[INFO] [1797337620.390255483] [...]: text`) of
+/// the first line containing `text`.
+fn log_time(log: &str, text: &str) -> Option<f64> {
+    let line = log.lines().find(|l| l.contains(text))?;
+    let t = line.split(['[', ']']).nth(3)?;
+    t.parse().ok()
+}
+
+/// Issue 11, cold start: without a cached table the node predicts at once by the direct
+/// computation and switches to its table when that is built. An rclpy controller's
+/// predictions stamped before the node's "speed table ready" line must be the library's
+/// `evaluate_direct` (to rounding), those after it the library's table path `evaluate`;
+/// both phases must occur (the tubercled hydrofoil with 1600 stations, whose table takes
+/// about 3 s here, against a controller already waiting for the node), and the two paths
+/// differ at these inputs (within the fast path's 1e-4 in C_L, not to rounding).
+#[test]
+fn a_cold_node_predicts_by_the_direct_computation_until_its_table_is_built() {
+    use flipper_lift::params::{load, Source};
+    let d = domain();
+    let file = node_common::common::root().join("params/tubercle_hydrofoil.yaml");
+    let args = [
+        "node",
+        "--ros-args",
+        "--params-file",
+        file.to_str().unwrap(),
+        "-p",
+        "model_cache.enabled:=false",
+        "-p",
+        "numerics.stations:=1600",
+    ];
+    // the controller first (Python and rclpy take a second or two to come up; it waits for
+    // the node's subscriptions), then the node
+    let inputs = "2.6,0.1;1.0,0.25;4.0,-0.15;2.0,0.3;3.0,0.2;0.5,0.05";
+    let early =
+        std::thread::spawn(move || run_peer("rclpy_peer.py", d, &["predict", "/", inputs], Duration::from_secs(90)));
+    std::thread::sleep(Duration::from_secs(2));
+    let mut n = NodeProc::start_serving(d, &args, &[]);
+    let loaded = load(
+        "/flipper_lift",
+        &flipper_lift::node::params::NodeConfig::default(),
+        &[
+            Source::File(file.clone()),
+            Source::RosParam("numerics.stations:=1600".into()),
+        ],
+    )
+    .expect("params");
+    let m = Model::new(&loaded.config.model).expect("model");
+    let first = early.join().expect("the first controller");
+    n.wait_for_table(Duration::from_secs(120));
+    let second = run_peer("rclpy_peer.py", d, &["predict", "/", inputs], Duration::from_secs(90));
+    let log = n.log_text();
+    let table_at = log_time(&log, "speed table ready").unwrap_or_else(|| panic!("no table line: {log}"));
+    assert!(log.contains("predictions by the direct computation"), "{log}");
+    let (mut direct_phase, mut table_phase, mut differ) = (0, 0, 0);
+    for p in first.iter().chain(&second).filter(|l| l["kind"] == "prediction") {
+        let msg = to_prediction(&p["msg"]);
+        let stamp = msg.header.stamp.sec as f64 + msg.header.stamp.nanosec as f64 * 1e-9;
+        let direct = m.evaluate_direct(msg.flow_speed, msg.angle_of_attack).unwrap();
+        let table = m.evaluate(msg.flow_speed, msg.angle_of_attack).unwrap();
+        if (direct.lift_coefficient - table.lift_coefficient).abs() > 1e-12 {
+            differ += 1;
+        }
+        if stamp < table_at {
+            direct_phase += 1;
+            node_common::common::assert_numbers_match(&msg, &direct, 1e-9, "before the table: direct");
+        } else {
+            table_phase += 1;
+            node_common::common::assert_numbers_match(&msg, &table, 1e-9, "after the table: table");
+        }
+    }
+    eprintln!("phases: {direct_phase} direct, {table_phase} table, {differ} differ");
+    assert!(
+        direct_phase >= 3 && table_phase >= 6,
+        "{direct_phase} {table_phase}\n{log}"
+    );
+    assert!(
+        differ >= 3,
+        "the two paths must be told apart at these inputs: {differ}"
+    );
+}

@@ -30,7 +30,16 @@ fn live_replay_with_sim_time_equals_offline_replay() {
     let domain = unique_domain_id(70);
     let log = std::fs::File::create(d.join("node.log")).unwrap();
     let mut node = Command::new(bin())
-        .args(["node", "--ros-args", "-p", "use_sim_time:=true"])
+        // the same numbers as the offline replay from the first prediction on, even when
+        // the test model cache has no table for this geometry yet: wait for the table
+        .args([
+            "node",
+            "--ros-args",
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            "model_cache.direct_while_building:=false",
+        ])
         .env("ROS_DOMAIN_ID", domain.to_string())
         .env("XDG_CACHE_HOME", test_cache_home())
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")

@@ -123,6 +123,10 @@ pub struct Stats {
     pub last: Option<LiftPrediction>,
     pub model_error: Option<String>,
     pub rebuilding: bool,
+    /// The model in force has no speed table yet: predictions by the direct computation.
+    pub direct: bool,
+    /// Why the speed table of the model in force could not be built, if it could not.
+    pub table_error: Option<String>,
     pub model_generation: u64,
     /// Aspect ratio (2s)²/A of the model in use.
     pub aspect_ratio: f64,
@@ -195,6 +199,14 @@ pub fn status(
                 "ready".to_string()
             },
         ),
+        kv(
+            "speed table",
+            match (&stats.table_error, stats.direct) {
+                (_, false) => "in use".to_string(),
+                (None, true) => "building (predictions by the direct computation, milliseconds each)".into(),
+                (Some(e), true) => format!("failed, predictions by the direct computation: {e}"),
+            },
+        ),
     ]);
     for l in &stats.links {
         values.push(kv(&format!("{} publishers matched", l.input), l.matched.to_string()));
@@ -223,6 +235,11 @@ pub fn status(
         .filter(|p| p.status == LiftPrediction::STATUS_INVALID_INPUT);
     let (level, message) = if let Some(e) = &stats.model_error {
         (DiagnosticStatus::ERROR, format!("model rebuild failed: {e}"))
+    } else if let Some(e) = stats.table_error.as_ref().filter(|_| stats.direct) {
+        (
+            DiagnosticStatus::WARN,
+            format!("speed table build failed, predictions by the direct computation (milliseconds each): {e}"),
+        )
     } else if !unmatched.is_empty() && invalid_last.is_none() {
         (DiagnosticStatus::WARN, unmatched.join("; "))
     } else if inputs.iter().any(|r| r.required && r.age.is_none()) {

@@ -86,6 +86,9 @@ pub enum Event {
     },
     /// A build started by [`Action::Build`] finished.
     Built(Built),
+    /// The speed table of a model that went into force without one (a geometry whose table
+    /// was not cached: its model serves the direct computation at once) is built.
+    Table(TableBuilt),
     /// SIGINT or SIGTERM.
     Signal(&'static str),
 }
@@ -158,6 +161,22 @@ pub struct BuildRequest {
     pub alphas: Vec<f64>,
     pub frame_id: String,
     pub stamp: i64,
+    /// Without a cached table, answer with the model without it (the direct computation)
+    /// and build the table after ([`Event::Table`]); else answer with the table.
+    pub direct_while_building: bool,
+}
+
+/// The speed table of a geometry, built after its model went into force without one.
+#[derive(Debug)]
+pub struct TableBuilt {
+    /// The geometry the table is for.
+    pub params: ModelParams,
+    /// The model with its table, or why the table could not be built.
+    pub result: Result<Arc<Model>, String>,
+    /// Where the table came from and went (the model cache's summary), for the log.
+    pub note: String,
+    /// Seconds the table took.
+    pub took: f64,
 }
 
 /// The result of a [`BuildRequest`].
@@ -187,12 +206,10 @@ impl BuildRequest {
             Ok((model, c))
         }))
         .unwrap_or_else(|panic| {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "no message".into());
-            Err(format!("the model build panicked: {what}"))
+            Err(format!(
+                "the model build panicked: {}",
+                super::panic_text(panic.as_ref())
+            ))
         });
         Built { generation, result }
     }
@@ -230,6 +247,11 @@ pub struct NodeCore {
     started: Option<i64>,
 }
 
+/// Whether two models are of the same geometry (parameters and downwash).
+fn same_geometry(a: &Model, b: &Model) -> bool {
+    a.params() == b.params() && a.downwash() == b.downwash()
+}
+
 fn wall_period(cfg: &NodeConfig) -> Option<f64> {
     match cfg.timer_rate() {
         Some(rate) if !cfg.use_sim_time => Some(1.0 / rate.max(1e-3)),
@@ -244,6 +266,7 @@ impl NodeCore {
     pub fn new(cfg: NodeConfig, model: Arc<Model>, fqn: &str) -> Self {
         let stats = Stats {
             aspect_ratio: model.aspect_ratio(),
+            direct: !model.has_speed_table(),
             ..Default::default()
         };
         NodeCore {
@@ -383,6 +406,7 @@ impl NodeCore {
                 self.run_jobs(now, &mut out);
             }
             Event::Built(b) => self.on_built(b, now, &mut out),
+            Event::Table(t) => self.on_table(t, &mut out),
             Event::Signal(name) => {
                 out.push(Action::Log(Level::Info, format!("{name}: shutting down")));
                 out.push(Action::Exit);
@@ -562,6 +586,7 @@ impl NodeCore {
                     alphas: new.curve.alphas(),
                     frame_id: new.cycle.frame_id.clone(),
                     stamp: now,
+                    direct_while_building: new.model_cache.direct_while_building,
                 }));
                 job.pending = Some(new);
                 return;
@@ -586,10 +611,13 @@ impl NodeCore {
         match b.result {
             Ok((model, curve)) => {
                 job.results.push(Ok(()));
-                self.model = model;
+                // a lift-curve build returns the model it started from; if that model's
+                // table came in meanwhile, the model with the table stays
+                if !(same_geometry(&model, &self.model) && self.model.has_speed_table() && !model.has_speed_table()) {
+                    self.set_model(model);
+                }
                 self.stats.model_generation = b.generation;
                 self.stats.model_error = None;
-                self.stats.aspect_ratio = self.model.aspect_ratio();
                 self.commit(new, now, out);
                 out.push(Action::Curve(curve));
                 out.push(Action::Log(
@@ -609,6 +637,52 @@ impl NodeCore {
             }
         }
         self.run_jobs(now, out);
+    }
+
+    /// The model predictions use from now on.
+    fn set_model(&mut self, model: Arc<Model>) {
+        self.model = model;
+        self.stats.aspect_ratio = self.model.aspect_ratio();
+        self.stats.direct = !self.model.has_speed_table();
+    }
+
+    /// A speed table finished: it replaces the model in force if that is the same geometry
+    /// still without a table (else the geometry changed meanwhile and it is dropped). The
+    /// predictions are the same model's either way: the direct computation before, the
+    /// table (within the fast path's tolerances of it) after.
+    fn on_table(&mut self, t: TableBuilt, out: &mut Vec<Action>) {
+        let current = t.params == *self.model.params() && !self.model.has_speed_table();
+        match t.result {
+            Ok(m) if current && m.downwash() == self.model.downwash() && m.has_speed_table() => {
+                self.set_model(m);
+                self.stats.table_error = None;
+                out.push(Action::Log(
+                    Level::Info,
+                    format!(
+                        "speed table ready in {:.3} s: {}; predictions from the table",
+                        t.took, t.note
+                    ),
+                ));
+            }
+            Err(e) if current => {
+                out.push(Action::Log(
+                    Level::Error,
+                    format!("speed table build failed; predictions stay on the direct computation: {e}"),
+                ));
+                self.stats.table_error = Some(e);
+            }
+            Ok(_) => out.push(Action::Log(
+                Level::Info,
+                format!(
+                    "speed table ready in {:.3} s for a geometry no longer in force: not used",
+                    t.took
+                ),
+            )),
+            Err(e) => out.push(Action::Log(
+                Level::Warn,
+                format!("speed table build of a geometry no longer in force failed: {e}"),
+            )),
+        }
     }
 
     /// Puts an accepted configuration in force.
@@ -1146,6 +1220,175 @@ mod tests {
         let p = predictions(&sample(&mut c, Input::AngleOfAttack, 0.1, 2 * S))[0].clone();
         assert_eq!(p.lift, c.model().evaluate(2.0, 0.1).unwrap().lift);
         assert_ne!(p.lift, old.evaluate(2.0, 0.1).unwrap().lift);
+    }
+
+    /// The diagnostics status at `t`.
+    fn diag_status(c: &mut NodeCore, t: i64) -> diagnostics::DiagnosticStatus {
+        let a = c.handle(
+            Event::Diagnostics {
+                window: 1.0,
+                links: vec![],
+            },
+            t,
+        );
+        let Some(Action::Diagnostics(d)) = a.into_iter().next() else {
+            panic!("no diagnostics")
+        };
+        d.status[0].clone()
+    }
+
+    fn diag_value(d: &diagnostics::DiagnosticStatus, key: &str) -> String {
+        d.values
+            .iter()
+            .find(|v| v.key == key)
+            .map(|v| v.value.clone())
+            .unwrap_or_default()
+    }
+
+    fn logs(actions: &[Action]) -> Vec<&str> {
+        actions
+            .iter()
+            .filter_map(|a| match a {
+                Action::Log(_, t) => Some(t.as_str()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// A geometry change applied with the model without its table (the node's uncached
+    /// geometries): answered and in force at once, predicting by the direct computation;
+    /// the table then replaces it, and a table of another geometry does not.
+    #[test]
+    fn a_model_without_its_table_serves_the_direct_computation_until_its_table_comes() {
+        let mut c = core(&[]);
+        let a = set(&mut c, 1, false, &[("wing.semi_span", ParamValue::Double(2.0))], S);
+        let req = take_build(a);
+        let p = req.params.clone().unwrap();
+        let a = c.handle(
+            Event::Built(req.run_with(|p| Model::without_table(p, crate::model::Downwash::Full))),
+            S,
+        );
+        assert_eq!(set_results(&a), [(true, String::new())]);
+        assert!(!c.model().has_speed_table());
+        assert!(diag_value(&diag_status(&mut c, S), "speed table").starts_with("building"));
+        // the reference: a model of the same parameters built on its own, its direct path
+        let tabled = Arc::new(Model::new(&p).unwrap());
+        sample(&mut c, Input::FlowSpeed, 2.0, S);
+        let d = predictions(&sample(&mut c, Input::AngleOfAttack, 0.1, S))[0].clone();
+        let direct = tabled.evaluate_direct(2.0, 0.1).unwrap();
+        assert_eq!((d.lift, d.stall_fraction), (direct.lift, direct.stall_fraction));
+
+        // a table for another geometry (the change before this one): dropped
+        let mut other = p.clone();
+        other.wing.semi_span = 2.5;
+        let a = c.handle(
+            Event::Table(TableBuilt {
+                params: other,
+                result: Err("not this one".into()),
+                note: String::new(),
+                took: 0.1,
+            }),
+            S,
+        );
+        assert_eq!(kinds(&a), ["warn"]);
+        assert!(!c.model().has_speed_table());
+
+        let a = c.handle(
+            Event::Table(TableBuilt {
+                params: p.clone(),
+                result: Ok(tabled.clone()),
+                note: "built".into(),
+                took: 0.6,
+            }),
+            2 * S,
+        );
+        assert_eq!(
+            logs(&a),
+            ["speed table ready in 0.600 s: built; predictions from the table"]
+        );
+        assert!(Arc::ptr_eq(c.model(), &tabled));
+        assert_eq!(diag_value(&diag_status(&mut c, 2 * S), "speed table"), "in use");
+        let f = predictions(&sample(&mut c, Input::AngleOfAttack, 0.1, 2 * S))[0].clone();
+        assert_eq!(f.lift, tabled.evaluate(2.0, 0.1).unwrap().lift);
+        // the table's answer is the same model's within the fast path's 1e-4 in C_L
+        assert!((f.lift_coefficient - d.lift_coefficient).abs() < 1e-4, "{f:?} {d:?}");
+        // a second table of the same geometry does not replace the one in force
+        let a = c.handle(
+            Event::Table(TableBuilt {
+                params: p,
+                result: Ok(Arc::new(Model::new(&c.config().model).unwrap())),
+                note: String::new(),
+                took: 0.1,
+            }),
+            2 * S,
+        );
+        assert_eq!(kinds(&a), ["info"]);
+        assert!(Arc::ptr_eq(c.model(), &tabled));
+    }
+
+    /// A lift-curve rebuild started on the model without its table returns that model; if
+    /// the table came in meanwhile, the model with the table stays in force. A table that
+    /// cannot be built leaves the direct computation in force with a WARN status.
+    #[test]
+    fn a_curve_rebuild_keeps_a_table_that_came_meanwhile_and_a_failed_table_is_a_warning() {
+        let mut c = core(&[]);
+        let req = take_build(set(&mut c, 1, false, &[("wing.semi_span", ParamValue::Double(2.0))], S));
+        let p = req.params.clone().unwrap();
+        let interim = req.run_with(|p| Model::without_table(p, crate::model::Downwash::Full));
+        c.handle(Event::Built(interim), S);
+        // a curve-only change: its build starts from the model in force (no table)
+        let req = take_build(set(
+            &mut c,
+            2,
+            false,
+            &[("curve.reference_speed", ParamValue::Double(3.0))],
+            S,
+        ));
+        assert!(req.params.is_none() && !req.current.has_speed_table());
+        let tabled = Arc::new(Model::new(&p).unwrap());
+        c.handle(
+            Event::Table(TableBuilt {
+                params: p.clone(),
+                result: Ok(tabled.clone()),
+                note: String::new(),
+                took: 0.5,
+            }),
+            S,
+        );
+        let a = c.handle(Event::Built(req.run()), S);
+        assert_eq!(set_results(&a), [(true, String::new())]);
+        assert!(Arc::ptr_eq(c.model(), &tabled), "the table stays");
+        assert_eq!(double(&c, "curve.reference_speed"), 3.0);
+
+        // another geometry, whose table fails
+        let req = take_build(set(&mut c, 3, false, &[("wing.semi_span", ParamValue::Double(2.2))], S));
+        let p = req.params.clone().unwrap();
+        c.handle(
+            Event::Built(req.run_with(|p| Model::without_table(p, crate::model::Downwash::Full))),
+            S,
+        );
+        sample(&mut c, Input::FlowSpeed, 2.0, S);
+        sample(&mut c, Input::AngleOfAttack, 0.1, S);
+        let a = c.handle(
+            Event::Table(TableBuilt {
+                params: p,
+                result: Err("out of memory".into()),
+                note: String::new(),
+                took: 0.5,
+            }),
+            S,
+        );
+        assert_eq!(kinds(&a), ["error"]);
+        let d = diag_status(&mut c, S);
+        assert_eq!(d.level, diagnostics::DiagnosticStatus::WARN);
+        assert_eq!(
+            d.message,
+            "speed table build failed, predictions by the direct computation (milliseconds each): out of memory"
+        );
+        assert!(diag_value(&d, "speed table").starts_with("failed"));
+        // still predicting, by the direct computation
+        let q = predictions(&sample(&mut c, Input::AngleOfAttack, 0.12, S))[0].clone();
+        assert_eq!(q.lift, c.model().evaluate_direct(2.0, 0.12).unwrap().lift);
     }
 
     #[test]

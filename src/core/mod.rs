@@ -56,3 +56,11 @@ pub fn rebuild_workers() -> usize {
                 .max(1)
         })
 }
+
+/// The message of a caught panic (`"no message"` if it carried none).
+pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".into())
+}

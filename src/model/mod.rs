@@ -24,6 +24,7 @@ pub use params::{
     BumpMode, BumpSpacing, Bumps, CalibrationMode, ChordTable, Drag, Fluid, ModelParams, Mount, Numerics, Planform,
     Stall, Wing, MAX_WAVENUMBER, MIN_MODES_GENERAL,
 };
+use std::sync::Arc;
 
 /// Which downwash the sections see (MODEL.md §8, the paper's Fig. 3(b)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -199,6 +200,43 @@ pub struct Model {
     fixed_x_crit: Option<Vec<f64>>,
     table: SpeedTable,
     validity_per_alpha: f64,
+    /// Without a speed table: the direct computation's speed part at the last speed queried.
+    memo: DirectMemo,
+}
+
+/// The speed part of a direct evaluation (the stations' stall cells and the derived angles)
+/// at one stall speed, kept by a model without a speed table so that a run of queries at
+/// the same speed (the node between two speed samples, while its table is being built)
+/// does one separation search, not one per query. Keyed by the bits of the stall speed:
+/// a hit gives exactly what a fresh search gives (the same function of the same number).
+/// A clone starts empty.
+#[derive(Default)]
+struct DirectMemo(std::sync::Mutex<Option<(u64, DirectPart)>>);
+
+/// The speed part of a direct evaluation: the stations' stall cells and the derived angles.
+type DirectPart = Arc<(Vec<lift::Cell>, StallSummary)>;
+
+impl Clone for DirectMemo {
+    fn clone(&self) -> Self {
+        DirectMemo::default()
+    }
+}
+
+impl std::fmt::Debug for DirectMemo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("DirectMemo")
+    }
+}
+
+impl DirectMemo {
+    fn get(&self, u: f64) -> Option<DirectPart> {
+        let held = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        held.as_ref().filter(|(k, _)| *k == u.to_bits()).map(|(_, p)| p.clone())
+    }
+
+    fn put(&self, u: f64, part: DirectPart) {
+        *self.0.lock().unwrap_or_else(|e| e.into_inner()) = Some((u.to_bits(), part));
+    }
 }
 
 /// The message of a caught panic.
@@ -715,6 +753,7 @@ impl Model {
                 n_breaks: 0,
             },
             validity_per_alpha: 0.0,
+            memo: DirectMemo::default(),
         };
         if params.stall.calibration_mode == CalibrationMode::FixedSpeed {
             let u = params.stall.calibration_speed;
@@ -1212,6 +1251,11 @@ impl Model {
         self.table.nodes
     }
 
+    /// Whether queries use a speed table (else [`Self::evaluate`] is the direct computation).
+    pub fn has_speed_table(&self) -> bool {
+        self.table.nodes > 0
+    }
+
     /// Speeds of the table nodes, m/s.
     pub fn table_speeds(&self) -> Vec<f64> {
         (0..self.table.nodes).map(|m| self.table.speed(m)).collect()
@@ -1357,7 +1401,7 @@ impl Model {
     /// `split` members (≤ [`MEMBERS_SPLIT`]), else in one: the same bits either way (tested).
     fn evaluate_at_split(&self, s: &SpeedPoint, angle_of_attack: f64, split: usize) -> Result<Prediction, QueryError> {
         let Some(p) = &s.table else {
-            return self.evaluate_direct(s.flow_speed, angle_of_attack);
+            return self.evaluate_direct_memo(s.flow_speed, angle_of_attack);
         };
         let t = &self.table;
         let (base, w, i, tt) = (p.base, p.w, p.i, p.tt);
@@ -1428,6 +1472,24 @@ impl Model {
         let s = lift::sums(&self.wing.stations, &e, self.wing.area, angle_of_attack);
         let (summary, _) = self.summary_of(&e);
         Ok(self.finish(flow_speed, angle_of_attack, s, summary, flags))
+    }
+
+    /// [`Self::evaluate_direct`] reusing the speed part of the previous call when the stall
+    /// speed is the same ([`DirectMemo`]): the fallback of [`Self::evaluate`] without a table.
+    fn evaluate_direct_memo(&self, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
+        let (u, flags) = self.stall_speed(flow_speed);
+        let part = match self.memo.get(u) {
+            Some(part) => part,
+            None => {
+                let e = lift::cells_from(&self.stall_angles_at(u)?);
+                let (summary, _) = self.summary_of(&e);
+                let part = Arc::new((e, summary));
+                self.memo.put(u, part.clone());
+                part
+            }
+        };
+        let s = lift::sums(&self.wing.stations, &part.0, self.wing.area, angle_of_attack);
+        Ok(self.finish(flow_speed, angle_of_attack, s, part.1, flags))
     }
 
     /// The whole curve C_L(α), stall fraction(α) at one speed, by the direct computation

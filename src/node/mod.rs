@@ -23,7 +23,7 @@ pub mod zenoh;
 pub use crate::core::diagnostics;
 
 use crate::cache::{self, TableCache};
-use crate::core::machine::{Action, Answer, BuildRequest, Built, Event, KinSample, Level, NodeCore};
+use crate::core::machine::{Action, Answer, BuildRequest, Built, Event, KinSample, Level, NodeCore, TableBuilt};
 use crate::core::BuildPriority;
 use crate::cycle::Input;
 use crate::model::Model;
@@ -207,8 +207,44 @@ fn lower_this_thread(p: BuildPriority) {
     }
 }
 
-/// A finished build and the model cache's warnings for the log.
-pub(crate) type BuildDone = (Built, Vec<String>);
+/// A finished build ([`Event::Built`] or [`Event::Table`]) and the model cache's warnings
+/// for the log.
+pub(crate) type BuildDone = (Event, Vec<String>);
+
+/// The sending end of the channel builds report back on.
+pub(crate) type BuildTx = tokio::sync::mpsc::UnboundedSender<BuildDone>;
+
+/// Builds the speed table of `rest` (a geometry whose model is already in force without
+/// one) on the calling thread and reports it as [`Event::Table`].
+fn finish_table(params: crate::model::ModelParams, rest: cache::Rest, started: Instant, tx: &BuildTx) {
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| rest.finish()));
+    let (result, note, warnings) = match r {
+        Ok(Ok((m, report))) => (
+            Ok(Arc::new(m)),
+            report.as_ref().map_or(
+                "built (model cache off: model_cache.enabled false, or neither XDG_CACHE_HOME nor HOME set)".into(),
+                |r| r.summary(),
+            ),
+            report.map(|r| r.warnings()).unwrap_or_default(),
+        ),
+        Ok(Err(e)) => (Err(e.to_string()), String::new(), Vec::new()),
+        Err(p) => (
+            Err(format!(
+                "the speed table build panicked: {}",
+                crate::core::panic_text(p.as_ref())
+            )),
+            String::new(),
+            Vec::new(),
+        ),
+    };
+    let t = TableBuilt {
+        params,
+        result,
+        note,
+        took: started.elapsed().as_secs_f64(),
+    };
+    let _ = tx.send((Event::Table(t), warnings));
+}
 
 /// Runs a runtime rebuild on a thread of its own, below the prediction path's priority (nice
 /// 10; the model's own worker threads inherit it) and on all cores but one (at least one
@@ -217,20 +253,42 @@ pub(crate) type BuildDone = (Built, Vec<String>);
 /// --rebuild`: with a worker on every core of a 2-core machine the p99 during rebuilds was
 /// 5-8x the p99 at rest whatever the nice value or `SCHED_IDLE`; with one core left free,
 /// 0.6x). `FLIPPER_LIFT_BUILD_WORKERS` overrides the worker count, for that bench.
-fn spawn_build(req: BuildRequest, cache: Option<TableCache>, tx: tokio::sync::mpsc::UnboundedSender<BuildDone>) {
+///
+/// A geometry whose table is not in the cache is answered as soon as its model without a
+/// table is built (the lifting line and the sections: tens of milliseconds): that model
+/// serves the direct computation at once, and the table follows as [`Event::Table`].
+fn spawn_build(req: BuildRequest, cache: Option<TableCache>, tx: BuildTx) {
     let generation = req.generation;
+    let req_direct = req.direct_while_building;
     let back = tx.clone();
     let spawned = std::thread::Builder::new().name("model-build".into()).spawn(move || {
         lower_this_thread(crate::core::build_priority(BuildPriority::Nice(10)));
-        let mut warnings = Vec::new();
-        let built = crate::model::with_build_workers(crate::core::rebuild_workers(), || {
-            req.run_with(|p| {
-                let (m, report) = cache::build(cache.as_ref(), p)?;
-                warnings = report.map(|r| r.warnings()).unwrap_or_default();
-                Ok(m)
-            })
+        crate::model::with_build_workers(crate::core::rebuild_workers(), || {
+            let started = Instant::now();
+            let mut warnings = Vec::new();
+            let mut rest = None;
+            let built = req.run_with(|p| match cache::staged(cache.as_ref(), p)? {
+                cache::Staged::Ready(m, report) => {
+                    warnings = report.map(|r| r.warnings()).unwrap_or_default();
+                    Ok(m)
+                }
+                cache::Staged::Interim(r) if req_direct => {
+                    let m = r.interim();
+                    rest = Some((p.clone(), r));
+                    Ok(m)
+                }
+                cache::Staged::Interim(r) => {
+                    let (m, report) = r.finish()?;
+                    warnings = report.map(|r| r.warnings()).unwrap_or_default();
+                    Ok(m)
+                }
+            });
+            let accepted = built.result.is_ok();
+            let _ = tx.send((Event::Built(built), warnings));
+            if let Some((params, rest)) = rest.filter(|_| accepted) {
+                finish_table(params, rest, started, &tx);
+            }
         });
-        let _ = tx.send((built, warnings));
     });
     // no thread, no build: refused like a failed one (the request waiting for it is answered)
     if let Err(e) = spawned {
@@ -238,29 +296,67 @@ fn spawn_build(req: BuildRequest, cache: Option<TableCache>, tx: tokio::sync::mp
             generation,
             result: Err(format!("cannot start the model build thread: {e}")),
         };
-        let _ = back.send((built, Vec::new()));
+        let _ = back.send((Event::Built(built), Vec::new()));
     }
 }
 
-/// The first build's result: the model and the cache's report, or why it failed.
-type FirstModel = Result<(Model, Option<cache::Report>), crate::model::GeometryError>;
+/// The first build's result: the model (with its table, or without it while the table is
+/// built) and where it came from, or why it failed.
+type FirstModel = Result<(Model, String, Vec<String>), crate::model::GeometryError>;
 
 /// The first model, built (or read from the cache) on a thread of its own while the adapter
-/// brings its middleware up, so that discovery overlaps the build.
+/// brings its middleware up, so that discovery overlaps the build. Without a cached table
+/// the model is handed over without its table as soon as the lifting line and the sections
+/// are built (the direct computation, tens of milliseconds), and the table follows on `tx`
+/// as [`Event::Table`] (built below the prediction path's priority, nice 10).
 pub(crate) struct FirstBuild {
     rx: tokio::sync::oneshot::Receiver<(FirstModel, Duration)>,
 }
 
 impl FirstBuild {
-    pub fn start(params: &crate::model::ModelParams, cache: Option<TableCache>) -> Result<Self, NodeError> {
+    /// Starts the first build; `direct` is `model_cache.direct_while_building` (false: the
+    /// model is handed over with its table).
+    pub fn start(
+        params: &crate::model::ModelParams,
+        cache: Option<TableCache>,
+        direct: bool,
+        tx: BuildTx,
+    ) -> Result<Self, NodeError> {
         let started = Instant::now();
-        let (tx, rx) = tokio::sync::oneshot::channel();
+        let (first_tx, rx) = tokio::sync::oneshot::channel();
         let params = params.clone();
         std::thread::Builder::new()
             .name("model-build".into())
             .spawn(move || {
-                let r = cache::build(cache.as_ref(), &params);
-                let _ = tx.send((r, started.elapsed()));
+                // a panic here loses the thread: the node stops with BuildThreadLost
+                match cache::staged(cache.as_ref(), &params) {
+                    Err(e) => {
+                        let _ = first_tx.send((Err(e), started.elapsed()));
+                    }
+                    Ok(cache::Staged::Ready(m, report)) => {
+                        let what = report.as_ref().map_or_else(String::new, |r| r.summary());
+                        let warnings = report.map(|r| r.warnings()).unwrap_or_default();
+                        let _ = first_tx.send((Ok((m, what, warnings)), started.elapsed()));
+                    }
+                    Ok(cache::Staged::Interim(rest)) if !direct => {
+                        let r = rest.finish().map(|(m, report)| {
+                            let what = report.as_ref().map_or_else(
+                                || "speed table built (model cache off: model_cache.enabled false, or neither XDG_CACHE_HOME nor HOME set)".into(),
+                                |r| r.summary(),
+                            );
+                            (m, what, report.map(|r| r.warnings()).unwrap_or_default())
+                        });
+                        let _ = first_tx.send((r, started.elapsed()));
+                    }
+                    Ok(cache::Staged::Interim(rest)) => {
+                        let what = "predictions by the direct computation until the speed table is built \
+                                    (no table for this geometry in the model cache, or the cache is off)"
+                            .to_string();
+                        let _ = first_tx.send((Ok((rest.interim(), what, Vec::new())), started.elapsed()));
+                        lower_this_thread(crate::core::build_priority(BuildPriority::Nice(10)));
+                        finish_table(params, rest, started, &tx);
+                    }
+                }
             })
             .map_err(|source| NodeError::Io {
                 what: "cannot start the model build thread",
@@ -289,17 +385,12 @@ impl FirstBuild {
                 return Ok(None);
             }
         };
-        let (model, report) = built?;
-        let what = report.as_ref().map_or(
-            "speed table built (model cache off: model_cache.enabled false, or neither XDG_CACHE_HOME nor HOME set)"
-                .into(),
-            |r| r.summary(),
-        );
+        let (model, what, warnings) = built?;
         log(
             Level::Info,
             &format!("model ready in {:.3} s: {what}", took.as_secs_f64()),
         );
-        for text in report.map(|r| r.warnings()).unwrap_or_default() {
+        for text in warnings {
             log(Level::Warn, &text);
         }
         Ok(Some(Arc::new(model)))
@@ -448,19 +539,17 @@ pub(crate) struct Driver {
     /// The 1 Hz diagnostics timer.
     pub diag: tokio::time::Interval,
     window_start: Instant,
-    build_tx: tokio::sync::mpsc::UnboundedSender<BuildDone>,
+    build_tx: BuildTx,
     cache: Option<TableCache>,
 }
 
 impl Driver {
-    /// The driver of `core` (its builds through `cache`) and the receiver of its finished
-    /// builds.
-    pub fn new(core: NodeCore, cache: Option<TableCache>) -> (Self, tokio::sync::mpsc::UnboundedReceiver<BuildDone>) {
-        let (build_tx, build_rx) = tokio::sync::mpsc::unbounded_channel();
+    /// The driver of `core`, its builds through `cache` reporting on `build_tx`.
+    pub fn new(core: NodeCore, cache: Option<TableCache>, build_tx: BuildTx) -> Self {
         let period = core.wall_timer_period();
         let mut diag = tokio::time::interval(Duration::from_secs(1));
         diag.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-        let d = Driver {
+        Driver {
             core,
             period,
             timer: wall_timer(period),
@@ -468,8 +557,7 @@ impl Driver {
             window_start: Instant::now(),
             build_tx,
             cache,
-        };
-        (d, build_rx)
+        }
     }
 
     /// The seconds since the last diagnostics window began; a new one begins.
@@ -781,7 +869,13 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
     // before anything is announced: a SIGTERM right after the ready line is a clean shutdown
     let mut sig = signals()?;
     let table_cache = config.model_cache.cache();
-    let first = FirstBuild::start(&config.model, table_cache.clone())?;
+    let (build_tx, mut build_rx) = tokio::sync::mpsc::unbounded_channel();
+    let first = FirstBuild::start(
+        &config.model,
+        table_cache.clone(),
+        config.model_cache.direct_while_building,
+        build_tx.clone(),
+    )?;
 
     let Endpoints {
         mut node,
@@ -806,7 +900,7 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
         let _ = tokio::time::timeout(Duration::from_secs(1), spin_task).await;
         return Ok(());
     };
-    let (mut driver, mut build_rx) = Driver::new(NodeCore::new(config, model, &fqn), table_cache);
+    let mut driver = Driver::new(NodeCore::new(config, model, &fqn), table_cache, build_tx);
     let now = system_now();
     for a in driver.core.start(now) {
         w.write(a, driver.core.now(now));
@@ -853,11 +947,11 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
                 let matched = inputs.matched(&node);
                 Event::Diagnostics { window, links: watch.links(&matched) }
             }
-            Some((b, warnings)) = build_rx.recv() => {
+            Some((e, warnings)) = build_rx.recv() => {
                 for text in warnings {
                     w.log.log(Level::Warn, driver.core.now(system_now()), &text);
                 }
-                Event::Built(b)
+                e
             }
             Some(Ok((id, q))) = get_s.next() => r.ask(id, Event::GetParameters { names: q.names }),
             Some(Ok((id, q))) = types_s.next() => r.ask(id, Event::GetParameterTypes { names: q.names }),

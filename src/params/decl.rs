@@ -114,6 +114,10 @@ pub struct ModelCacheConfig {
     pub enabled: bool,
     /// "" for the XDG location ($XDG_CACHE_HOME/flipper_lift, else ~/.cache/flipper_lift).
     pub dir: String,
+    /// While the speed table of a geometry not in the cache is built, predict by the direct
+    /// computation (the node comes up, and a geometry change is answered, at once) instead
+    /// of waiting for the table.
+    pub direct_while_building: bool,
 }
 
 impl ModelCacheConfig {
@@ -146,6 +150,7 @@ impl Default for Config {
             model_cache: ModelCacheConfig {
                 enabled: true,
                 dir: String::new(),
+                direct_while_building: true,
             },
         }
     }
@@ -510,6 +515,14 @@ pub static PARAMS: &[ParamSpec] = &[
         "directory of the speed-table cache; empty: $XDG_CACHE_HOME/flipper_lift, else ~/.cache/flipper_lift; read-only after start",
     )
     .read_only(),
+    ParamSpec::new(
+        "model_cache.direct_while_building",
+        ParamKind::Bool,
+        "",
+        |c| ParamValue::Bool(c.model_cache.direct_while_building),
+        |c, v| c.model_cache.direct_while_building = v.as_bool(),
+        "while the speed table of a geometry not in the model cache is built (a first start, a new geometry), predict by the direct computation of the same model (milliseconds a prediction, within the table's 1e-4 in C_L) instead of waiting for the table; false: the node comes up, and a geometry change is answered, only with its table (outputs bit-reproducible from the first prediction)",
+    ),
 ];
 
 /// Every parameter, in the order they are listed.

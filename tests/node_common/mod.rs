@@ -34,8 +34,43 @@ impl NodeProc {
         Self::start_env(domain, args, &[])
     }
 
-    /// Starts `flipper_lift ARGS...` on `domain` with extra environment variables.
+    /// Starts `flipper_lift ARGS...` on `domain` with extra environment variables. For the
+    /// `node` command, returns once the node's speed table is in (read from the test model
+    /// cache, or built after the start while the node served the direct computation), so
+    /// that a test comparing the node's numbers with `Model::evaluate` to rounding sees the
+    /// table's; or once the node exited, or after 120 s (the test's own checks then fail).
+    /// Not with `--log-level` (the line may be filtered): such tests do not compare numbers.
     pub fn start_env(domain: u16, args: &[&str], envs: &[(&str, &str)]) -> NodeProc {
+        let mut n = Self::start_serving(domain, args, envs);
+        if args.first() == Some(&"node") && !args.contains(&"--log-level") {
+            n.wait_for_table(Duration::from_secs(120));
+        }
+        n
+    }
+
+    /// Waits until the log says where the speed table came from (or that it failed), the
+    /// process exited, or `timeout` passed.
+    pub fn wait_for_table(&mut self, timeout: Duration) {
+        let t0 = Instant::now();
+        while t0.elapsed() < timeout && self.is_running() {
+            let log = self.log_text();
+            if [
+                "speed table read from the model cache",
+                "speed table built",
+                "speed table ready",
+                "speed table build failed",
+            ]
+            .iter()
+            .any(|l| log.contains(l))
+            {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// [`Self::start_env`] without waiting for the speed table.
+    pub fn start_serving(domain: u16, args: &[&str], envs: &[(&str, &str)]) -> NodeProc {
         let dir = common::root().join("target/test-tmp");
         std::fs::create_dir_all(&dir).expect("test-tmp");
         let log = dir.join(format!("node-{}-{domain}.log", std::process::id()));

@@ -302,7 +302,13 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
     // signals first, then the first model on a thread of its own while the session opens
     let mut sig = super::signals()?;
     let table_cache = config.model_cache.cache();
-    let first = super::FirstBuild::start(&config.model, table_cache.clone())?;
+    let (build_tx, mut build_rx) = tokio::sync::mpsc::unbounded_channel();
+    let first = super::FirstBuild::start(
+        &config.model,
+        table_cache.clone(),
+        config.model_cache.direct_while_building,
+        build_tx.clone(),
+    )?;
 
     let context = Context::with_options(
         ContextOptions::new()
@@ -440,7 +446,7 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
     let Some(model) = first.wait(&mut sig, |level, text| w.log(level, text)).await? else {
         return Ok(());
     };
-    let (mut driver, mut build_rx) = Driver::new(NodeCore::new(config, model, &fqn), table_cache);
+    let mut driver = Driver::new(NodeCore::new(config, model, &fqn), table_cache, build_tx);
     for a in driver.core.start(system_now()) {
         w.write(a);
     }
@@ -493,11 +499,11 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
                     .collect();
                 Event::Diagnostics { window, links }
             }
-            Some((b, warnings)) = build_rx.recv() => {
+            Some((e, warnings)) = build_rx.recv() => {
                 for text in warnings {
                     w.log(Level::Warn, &text);
                 }
-                Event::Built(b)
+                e
             }
             Ok((id, q)) = servers.get.async_receive_request() => r.ask(id, Event::GetParameters { names: q.names }),
             Ok((id, q)) = servers.types.async_receive_request() => r.ask(id, Event::GetParameterTypes { names: q.names }),
