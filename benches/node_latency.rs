@@ -273,28 +273,42 @@ fn start_node(domain: u16, params: &[&str]) -> common::Proc {
     start_node_env(domain, params, &[])
 }
 
-/// [`start_node`] with extra environment variables.
+/// [`start_node`] with extra environment variables. Returns once the node's speed table is
+/// in (read from the cache, or built after the start while the node predicted by the direct
+/// computation, milliseconds a prediction at a new speed): latency is measured on the table.
 fn start_node_env(domain: u16, params: &[&str], env: &[(&str, String)]) -> common::Proc {
     let mut args = vec!["node", "--ros-args"];
     for p in params {
         args.extend(["-p", p]);
     }
-    common::Proc(
-        Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
-            .args(&args)
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-            // the model cache in the build tree, never the user's home
-            .env(
-                "XDG_CACHE_HOME",
-                concat!(env!("CARGO_MANIFEST_DIR"), "/target/test-tmp/xdg-cache"),
-            )
-            .envs(env.iter().map(|(k, v)| (k, v)))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start the node"),
-    )
+    let mut child = Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
+        .args(&args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        // the model cache in the build tree, never the user's home
+        .env(
+            "XDG_CACHE_HOME",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/target/test-tmp/xdg-cache"),
+        )
+        .envs(env.iter().map(|(k, v)| (k, v)))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the node");
+    let stderr = child.stderr.take().expect("node stderr");
+    let (tx, rx) = std::sync::mpsc::channel();
+    // reads the log to its end (a full pipe would block the node), reporting the table line
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            if line.contains("speed table read from the model cache") || line.contains("speed table ready") {
+                let _ = tx.send(());
+            }
+        }
+    });
+    rx.recv_timeout(Duration::from_secs(60))
+        .expect("the node's speed table within 60 s");
+    common::Proc(child)
 }
 
 /// `--rebuild`: p99 at rest (before and after) against p99 while the node keeps rebuilding,

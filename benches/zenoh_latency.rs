@@ -31,7 +31,17 @@ mod common;
 fn start_node(domain: u16, envs: &[(&str, &str)]) -> common::Proc {
     common::Proc(
         Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
-            .args(["node", "--ros-args", "-p", "inputs.timeout:=100.0"])
+            // up only with its speed table: the latency measured is the table's from the
+            // first ping (without a cached table the node would predict by the direct
+            // computation, milliseconds a prediction at a new speed, until it is built)
+            .args([
+                "node",
+                "--ros-args",
+                "-p",
+                "inputs.timeout:=100.0",
+                "-p",
+                "model_cache.direct_while_building:=false",
+            ])
             .env("ROS_DOMAIN_ID", domain.to_string())
             .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
             .envs(envs.iter().copied())
