@@ -15,6 +15,9 @@
 //! so the test makes STARTS starts and every one must show the order; an unfixed node passes
 //! all of them with a probability of about (3/8)^5 < 1 %.
 //!
+//! The second test checks the same for a service request that arrives before the node has
+//! the proxy of its writer (the sample itself dropped, not a HEARTBEAT).
+//!
 //! Run inside a loopback-only namespace, as root:
 //!   ../shared/bin/isolated env FLIPPER_LIFT_PEERS=... cargo test --offline --test node_discovery
 
@@ -128,4 +131,129 @@ fn the_node_requests_fast_dds_sedp_data_on_its_first_heartbeat() {
             );
         }
     }
+}
+
+/// Rounds of calls (one rclpy process each) and calls per round.
+const ROUNDS: usize = 2;
+const CALLS: usize = 10;
+
+/// The `(writer, sequence number)` of every DATA a Fast DDS participant sent in `line`
+/// (`DATA(user:00001803 #1)`), and of every sample RustDDS requested in it
+/// (`ACKNACK(user:00001803>user:00000a04 ack<1 nack[1..1])`: writer, first..last).
+fn data_of(rest: &str) -> Vec<(&str, u64)> {
+    rest.split("DATA(user:")
+        .skip(1)
+        .filter_map(|a| {
+            let (w, r) = a.split_once(" #")?;
+            let n = r.split(')').next()?.parse().ok()?;
+            Some((w, n))
+        })
+        .collect()
+}
+
+fn requests_of(rest: &str) -> Vec<(&str, u64, u64)> {
+    rest.split("ACKNACK(user:")
+        .skip(1)
+        .filter_map(|a| {
+            let (w, r) = a.split_once('>')?;
+            let (_, set) = r.split_once("nack[")?;
+            let (a, b) = set.split(']').next()?.split_once("..")?;
+            Some((w, a.parse().ok()?, b.parse().ok()?))
+        })
+        .collect()
+}
+
+/// The last sequence number a Fast DDS HEARTBEAT of writer `w` in `rest` announces.
+fn heartbeat_last(rest: &str, w: &str) -> Option<u64> {
+    rest.split(&format!("HEARTBEAT(user:{w}>"))
+        .nth(1)
+        .and_then(|r| r.split(' ').nth(1))
+        .and_then(|s| s.split(')').next())
+        .and_then(|s| s.split_once(".."))
+        .and_then(|(_, l)| l.parse().ok())
+}
+
+/// An rclpy client calls `set_parameters` as soon as its side has matched the node,
+/// sometimes before the node has its proxy of the request writer (2 of 12 calls from fresh
+/// processes in a trace; more often from a process that makes a new parameter client for
+/// each call, as here: its participant is known, its new writer is not): that first DATA
+/// is dropped, and Fast DDS announces it again only in its next periodic HEARTBEAT, 3 s
+/// later. The node must request such a sample when the proxy is created: on the wire,
+/// every sample of a Fast DDS writer that the node had to request (its ACKNACK lists it
+/// after the DATA went by) is requested before Fast DDS's first periodic HEARTBEAT
+/// announcing it (one at least 1 s after the DATA: a HEARTBEAT sent with the DATA is held
+/// like the DATA and answered on the match). Load cannot reorder that: it would have to
+/// delay the node by the 3 s period. And every call is answered within 1.5 s (about
+/// 0.01 s here; 3 s when the request waited for the HEARTBEAT). Without the fix (the DATA's
+/// sequence number not held) it failed 4 runs of 4, with the fix it passed 3 of 3 with 1-4
+/// samples requested on the match.
+#[test]
+fn a_request_that_came_before_the_writer_proxy_is_requested_on_the_match() {
+    assert_isolated();
+    let d = unique_domain_id(BASE);
+    let _node = NodeProc::start(d, &["-p", "inputs.timeout:=100.0"]);
+    let (mut requested_early, mut slowest) = (0, 0.0f64);
+    for round in 0..ROUNDS {
+        let (tracer, rx) = trace(60.0);
+        std::thread::sleep(Duration::from_millis(500)); // python up, socket bound
+        let first = format!("{}", 50 + CALLS * round);
+        let set = PeerProc::start(
+            "startup_peer.py",
+            d,
+            &["setparams", &CALLS.to_string(), "inputs.timeout", &first],
+        );
+        for k in 0..CALLS {
+            let r = set
+                .next("set_call", Duration::from_secs(30))
+                .unwrap_or_else(|| panic!("round {round}: no answer to call {k}"));
+            assert_eq!(r["ok"], true, "round {round}, call {k}: {r}");
+            let took = (r["t"].as_i64().unwrap() - r["sent"].as_i64().unwrap()) as f64 * 1e-9;
+            slowest = slowest.max(took);
+        }
+        std::thread::sleep(Duration::from_millis(100));
+        drop(set);
+        drop(tracer);
+        let lines: Vec<String> = rx.iter().collect();
+        // (time s, source prefix, rest) of each line
+        let parsed: Vec<(f64, &str, &str)> = lines
+            .iter()
+            .filter_map(|l| {
+                let t = l.split(' ').next()?.parse().ok()?;
+                fields(l).map(|(src, _, rest)| (t, src, rest))
+            })
+            .collect();
+        for (i, &(t, src, rest)) in parsed.iter().enumerate() {
+            if !src.starts_with("010f") {
+                continue;
+            }
+            for (w, n) in data_of(rest) {
+                let later = &parsed[i + 1..];
+                // the node's first request of sample n after it went by
+                let Some(req) = later.iter().position(|&(_, s, r)| {
+                    s.starts_with("0112") && requests_of(r).iter().any(|&(rw, a, b)| rw == w && a <= n && n <= b)
+                }) else {
+                    continue; // received: never requested again
+                };
+                requested_early += 1;
+                // Fast DDS's first periodic HEARTBEAT of that writer announcing n, if any
+                let hb = later.iter().position(|&(th, s, r)| {
+                    th >= t + 1.0 && s.starts_with("010f") && heartbeat_last(r, w).is_some_and(|l| l >= n)
+                });
+                assert!(
+                    hb.is_none_or(|h| req < h),
+                    "round {round}: the node requested sample {n} of writer {w} only after Fast DDS's \
+                     periodic HEARTBEAT announcing it (lines {} and {}): the DATA before the proxy \
+                     was lost\n{}",
+                    i + 1 + req,
+                    i + 1 + hb.unwrap_or(0),
+                    lines.join("\n")
+                );
+            }
+        }
+    }
+    // every call answered within 1.5 s
+    assert!(slowest < 1.5, "slowest answer {slowest:.3} s");
+    eprintln!(
+        "{ROUNDS} x {CALLS} calls, slowest answer {slowest:.3} s, {requested_early} samples requested on the match"
+    );
 }

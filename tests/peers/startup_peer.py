@@ -14,6 +14,8 @@ of the bench's clock_gettime), as JSON lines on stdout. Modes:
                        its endpoints exist
   setparam NAME VALUE  sets one double parameter of /flipper_lift; prints kind=set_sent
                        just before the request goes out and kind=set_result at the answer
+  setparams N NAME V   N calls setting NAME to V, V+1, ... from one process, each from a
+                       parameter client of its own; kind=set_call per call (sent, t, ok)
 """
 import sys
 import time
@@ -85,6 +87,26 @@ def setparam(name, value):
     out(kind='set_result', t=now(), ok=r.successful, reason=r.reason)
 
 
+def setparams(count, name, value):
+    """`count` set_parameters calls from one process, each from a parameter client of its
+    own (new request writers, so that each first request races the node's discovery of
+    its writer): one line per call with the time from sending to the answer."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    node = Node('startup_setparams')
+    for k in range(int(count)):
+        cl = AsyncParameterClient(node, '/flipper_lift')
+        if not cl.wait_for_services(timeout_sec=20.0):
+            raise SystemExit("parameter services not found")
+        t0 = now()
+        fut = cl.set_parameters([Parameter(name, Parameter.Type.DOUBLE, float(value) + k)])
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=60.0)
+        if not fut.done():
+            raise SystemExit("no answer to set_parameters")
+        r = fut.result().results[0]
+        out(kind='set_call', call=k, sent=t0, t=now(), ok=r.successful, reason=r.reason)
+
+
 def main():
     rclpy.init()
     mode = sys.argv[1]
@@ -95,6 +117,8 @@ def main():
             echo()
         elif mode == 'setparam':
             setparam(sys.argv[2], sys.argv[3])
+        elif mode == 'setparams':
+            setparams(sys.argv[2], sys.argv[3], sys.argv[4])
         else:
             raise SystemExit(f"unknown mode {mode}")
     except KeyboardInterrupt:
