@@ -1333,6 +1333,7 @@ mod tests {
     fn a_curve_rebuild_keeps_a_table_that_came_meanwhile_and_a_failed_table_is_a_warning() {
         let mut c = core(&[]);
         let req = take_build(set(&mut c, 1, false, &[("wing.semi_span", ParamValue::Double(2.0))], S));
+        assert!(req.direct_while_building, "the default");
         let p = req.params.clone().unwrap();
         let interim = req.run_with(|p| Model::without_table(p, crate::model::Downwash::Full));
         c.handle(Event::Built(interim), S);
@@ -1360,8 +1361,31 @@ mod tests {
         assert!(Arc::ptr_eq(c.model(), &tabled), "the table stays");
         assert_eq!(double(&c, "curve.reference_speed"), 3.0);
 
+        // model_cache.direct_while_building is settable at run time and goes with the
+        // next geometry's build request (the adapter then builds the table before answering)
+        let a = set(
+            &mut c,
+            3,
+            false,
+            &[("model_cache.direct_while_building", ParamValue::Bool(false))],
+            S,
+        );
+        assert_eq!(set_results(&a), [(true, String::new())]);
+        let req = take_build(set(&mut c, 4, false, &[("wing.semi_span", ParamValue::Double(2.1))], S));
+        assert!(!req.direct_while_building);
+        c.handle(Event::Built(req.run()), S);
+        assert!(c.model().has_speed_table());
+        let a = set(
+            &mut c,
+            5,
+            false,
+            &[("model_cache.direct_while_building", ParamValue::Bool(true))],
+            S,
+        );
+        assert_eq!(set_results(&a), [(true, String::new())]);
+
         // another geometry, whose table fails
-        let req = take_build(set(&mut c, 3, false, &[("wing.semi_span", ParamValue::Double(2.2))], S));
+        let req = take_build(set(&mut c, 6, false, &[("wing.semi_span", ParamValue::Double(2.2))], S));
         let p = req.params.clone().unwrap();
         c.handle(
             Event::Built(req.run_with(|p| Model::without_table(p, crate::model::Downwash::Full))),
