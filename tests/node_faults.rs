@@ -152,7 +152,19 @@ fn a_node_killed_and_restarted_gives_a_waiting_controller_lift_curve_and_predict
 #[test]
 fn sigterm_during_a_geometry_rebuild_exits_cleanly() {
     let d = domain();
-    let mut n = NodeProc::start(d, &[]);
+    // no model cache (every rebuild builds) and the answer only with the table: the rebuild
+    // takes about a second before "model generation 1 ready" (by default a geometry not in
+    // the cache is in force in tens of milliseconds, its table built after; SIGTERM during
+    // that table build is tests/node_cache.rs)
+    let mut n = NodeProc::start(
+        d,
+        &[
+            "-p",
+            "model_cache.enabled:=false",
+            "-p",
+            "model_cache.direct_while_building:=false",
+        ],
+    );
     assert!(wait_for_log(&n, "ready on domain", 60 * S), "{}", n.log_text());
     // a new bump amplitude: a rebuild of the default geometry, about a second
     let _p = PeerProc::start("rclpy_peer.py", d, &["setparam", "bumps.amplitude", "0.05"]);

@@ -89,7 +89,10 @@ fn through_a_router_predictions_curve_parameters_and_tokens_as_rmw_zenoh() {
     let d = unique_domain_id(BASE);
     // the default session: peer mode, connecting to tcp/localhost:7447 (nothing set)
     let _r = router(d, 7447);
-    let n = zenoh_node(d, &[], &[]);
+    // the geometry change below is answered only with its table (the test compares the
+    // predictions after it with Model::evaluate to rounding; by default the node would
+    // predict by the direct computation until the new table is built, within 1e-4)
+    let n = zenoh_node(d, &["-p", "model_cache.direct_while_building:=false"], &[]);
     let log = n.log_text();
     assert!(
         log.contains("mode peer, connect [\"tcp/localhost:7447\"]") && log.contains("routers 1"),
