@@ -22,11 +22,16 @@ use std::time::Duration;
 
 const BASE: u16 = 160;
 
-/// The node on Zenoh with `envs` (and no other middleware variable of the caller's).
+/// The node on Zenoh with `envs` (and no other middleware variable of the caller's). It
+/// answers with its speed table only (`model_cache.direct_while_building:=false`): several
+/// peers here publish before the node starts and compare its first prediction, and a
+/// geometry change's, with `Model::evaluate` to rounding; by default, without a cached
+/// table, those would be the direct computation's (within 1e-4), as on CI's cold test cache.
 fn zenoh_node(d: u16, args: &[&str], envs: &[(&str, &str)]) -> NodeProc {
     let mut e = vec![("RMW_IMPLEMENTATION", "rmw_zenoh_cpp")];
     e.extend_from_slice(envs);
-    let n = NodeProc::start_env(d, &[&["node", "--ros-args"], args].concat(), &e);
+    let fixed = ["node", "--ros-args", "-p", "model_cache.direct_while_building:=false"];
+    let n = NodeProc::start_env(d, &[&fixed[..], args].concat(), &e);
     assert!(
         wait_for_log(&n, "ready on Zenoh", Duration::from_secs(60)),
         "node not ready:\n{}",
@@ -89,10 +94,8 @@ fn through_a_router_predictions_curve_parameters_and_tokens_as_rmw_zenoh() {
     let d = unique_domain_id(BASE);
     // the default session: peer mode, connecting to tcp/localhost:7447 (nothing set)
     let _r = router(d, 7447);
-    // the geometry change below is answered only with its table (the test compares the
-    // predictions after it with Model::evaluate to rounding; by default the node would
-    // predict by the direct computation until the new table is built, within 1e-4)
-    let n = zenoh_node(d, &["-p", "model_cache.direct_while_building:=false"], &[]);
+    // the geometry change below is answered only with its table (zenoh_node)
+    let n = zenoh_node(d, &[], &[]);
     let log = n.log_text();
     assert!(
         log.contains("mode peer, connect [\"tcp/localhost:7447\"]") && log.contains("routers 1"),
