@@ -48,6 +48,18 @@ impl Report {
         }
     }
 
+    /// [`Self::summary`] of a build's report, or what a build without a cache says.
+    pub fn summary_of(report: Option<&Report>) -> String {
+        report.map_or_else(
+            || {
+                "speed table built (model cache off: model_cache.enabled false, or neither \
+                 XDG_CACHE_HOME nor HOME set)"
+                    .into()
+            },
+            Report::summary,
+        )
+    }
+
     /// The warnings to log: an unusable file, a failed write.
     pub fn warnings(&self) -> Vec<String> {
         let mut w = Vec::new();

@@ -150,15 +150,7 @@ fn colcon_workspace_builds_installs_and_runs_as_a_node() {
     // direct computation)
     let t0 = std::time::Instant::now();
     while t0.elapsed() < Duration::from_secs(120) && matches!(node.try_wait(), Ok(None)) {
-        let text = std::fs::read_to_string(&log).unwrap_or_default();
-        if [
-            "speed table read from the model cache",
-            "speed table ready",
-            "speed table built",
-        ]
-        .iter()
-        .any(|l| text.contains(l))
-        {
+        if table_line_in(&std::fs::read_to_string(&log).unwrap_or_default()) {
             break;
         }
         std::thread::sleep(Duration::from_millis(20));

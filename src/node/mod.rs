@@ -221,10 +221,7 @@ fn finish_table(params: crate::model::ModelParams, rest: cache::Rest, started: I
     let (result, note, warnings) = match r {
         Ok(Ok((m, report))) => (
             Ok(Arc::new(m)),
-            report.as_ref().map_or(
-                "built (model cache off: model_cache.enabled false, or neither XDG_CACHE_HOME nor HOME set)".into(),
-                |r| r.summary(),
-            ),
+            cache::Report::summary_of(report.as_ref()),
             report.map(|r| r.warnings()).unwrap_or_default(),
         ),
         Ok(Err(e)) => (Err(e.to_string()), String::new(), Vec::new()),
@@ -340,10 +337,7 @@ impl FirstBuild {
                     }
                     Ok(cache::Staged::Interim(rest)) if !direct => {
                         let r = rest.finish().map(|(m, report)| {
-                            let what = report.as_ref().map_or_else(
-                                || "speed table built (model cache off: model_cache.enabled false, or neither XDG_CACHE_HOME nor HOME set)".into(),
-                                |r| r.summary(),
-                            );
+                            let what = cache::Report::summary_of(report.as_ref());
                             (m, what, report.map(|r| r.warnings()).unwrap_or_default())
                         });
                         let _ = first_tx.send((r, started.elapsed()));

@@ -23,6 +23,19 @@ pub struct NodeProc {
     pub log: PathBuf,
 }
 
+/// Whether a node's log says where its speed table came from (read from the cache, built
+/// before the node came up, built after it) or that it could not be built.
+pub fn table_line_in(log: &str) -> bool {
+    [
+        "speed table read from the model cache",
+        "speed table built",
+        "speed table ready",
+        "speed table build failed",
+    ]
+    .iter()
+    .any(|l| log.contains(l))
+}
+
 impl NodeProc {
     /// Starts `flipper_lift node --ros-args ARGS` on `domain`, loopback only.
     pub fn start(domain: u16, args: &[&str]) -> NodeProc {
@@ -53,16 +66,7 @@ impl NodeProc {
     pub fn wait_for_table(&mut self, timeout: Duration) {
         let t0 = Instant::now();
         while t0.elapsed() < timeout && self.is_running() {
-            let log = self.log_text();
-            if [
-                "speed table read from the model cache",
-                "speed table built",
-                "speed table ready",
-                "speed table build failed",
-            ]
-            .iter()
-            .any(|l| log.contains(l))
-            {
+            if table_line_in(&self.log_text()) {
                 return;
             }
             std::thread::sleep(Duration::from_millis(10));
