@@ -204,7 +204,9 @@ fn a_request_that_came_before_the_writer_proxy_is_requested_on_the_match() {
         );
         for k in 0..CALLS {
             let r = set
-                .next("set_call", Duration::from_secs(30))
+                // the call itself is timed below; this covers a loaded machine's Python
+                // start-up and service discovery (the peer waits up to 60 s for them)
+                .next("set_call", Duration::from_secs(90))
                 .unwrap_or_else(|| panic!("round {round}: no answer to call {k}"));
             assert_eq!(r["ok"], true, "round {round}, call {k}: {r}");
             let took = (r["t"].as_i64().unwrap() - r["sent"].as_i64().unwrap()) as f64 * 1e-9;

@@ -96,7 +96,7 @@ def setparams(count, name, value):
     node = Node('startup_setparams')
     for k in range(int(count)):
         cl = AsyncParameterClient(node, '/flipper_lift')
-        if not cl.wait_for_services(timeout_sec=20.0):
+        if not cl.wait_for_services(timeout_sec=60.0):
             raise SystemExit("parameter services not found")
         t0 = now()
         fut = cl.set_parameters([Parameter(name, Parameter.Type.DOUBLE, float(value) + k)])
