@@ -93,27 +93,23 @@ impl Request {
     /// The published message: stamped with the newer arrival time, `STALE_INPUT` when a
     /// held sample is older than the timeout at `now`, otherwise the model's status.
     pub fn complete(&self, model: &Model, frame_id: &str) -> LiftPrediction {
-        self.complete_reusing(model, frame_id, &mut None)
+        self.complete_reusing(model, frame_id, &mut Reuse::default())
     }
 
-    /// [`Self::complete`], reusing `speed` ([`Model::at_speed`]) when it was made for this
-    /// request's flow speed and keeping the one made otherwise: the same message (the model
-    /// does the same arithmetic), less work while the speed holds.
-    pub fn complete_reusing(&self, model: &Model, frame_id: &str, speed: &mut Option<SpeedPoint>) -> LiftPrediction {
-        self.outcome_reusing(model, speed).into_message(frame_id)
+    /// [`Self::complete`], reusing what `reuse` keeps from the previous request (see
+    /// [`Reuse`]) and keeping this one's: the same message (the model does the same
+    /// arithmetic), less work while the speed, or the speed and the angle, hold.
+    pub fn complete_reusing(&self, model: &Model, frame_id: &str, reuse: &mut Reuse) -> LiftPrediction {
+        self.outcome_reusing(model, reuse).into_message(frame_id)
     }
 
     /// The message's parts before it is built ([`Outcome`]): what
     /// [`Self::complete_reusing`] turns into the message, for callers that encode it
     /// without building it (the replay).
-    pub fn outcome_reusing(&self, model: &Model, speed: &mut Option<SpeedPoint>) -> Outcome {
+    pub fn outcome_reusing(&self, model: &Model, reuse: &mut Reuse) -> Outcome {
         let (tu, ta, now) = (self.speed_time, self.angle_time, self.now);
         let stamp = tu.max(ta);
-        let at = match speed {
-            Some(s) if s.flow_speed().to_bits() == self.flow_speed.to_bits() => Ok(*s),
-            _ => model.at_speed(self.flow_speed).inspect(|s| *speed = Some(*s)),
-        };
-        let p = match at.and_then(|s| model.evaluate_at_speed(&s, self.angle_of_attack)) {
+        let p = match reuse.evaluate(model, self.flow_speed, self.angle_of_attack) {
             Ok(p) => p,
             // unreachable for held (validated) samples; reported, never a panic
             Err(e) => {
@@ -140,6 +136,44 @@ impl Request {
             status,
             text,
         }
+    }
+}
+
+/// What a caller completing many requests in order keeps from one to the next: the speed
+/// part of the last query ([`Model::at_speed`]) and the last prediction with the bits of its
+/// angle. A request at the same flow speed reuses the speed part; one at the same flow
+/// speed and angle (bit for bit) reuses the prediction, which is a pure function of the
+/// two for one model (a recorded speed held while the angle's topic is quiet, or repeated
+/// at its own rate: every speed message of a cruise repeats the last prediction's inputs).
+/// Only for one model: a caller with a new model starts a new `Reuse`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Reuse {
+    speed: Option<SpeedPoint>,
+    last: Option<(u64, Prediction)>,
+}
+
+impl Reuse {
+    /// `model.evaluate(flow_speed, angle_of_attack)`, bit for bit, from what is kept where
+    /// it can be.
+    pub fn evaluate(&mut self, model: &Model, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
+        let s = match self.speed {
+            Some(s) if s.flow_speed().to_bits() == flow_speed.to_bits() => s,
+            _ => {
+                let s = model.at_speed(flow_speed)?;
+                self.speed = Some(s);
+                self.last = None;
+                s
+            }
+        };
+        let bits = angle_of_attack.to_bits();
+        if let Some((a, p)) = self.last {
+            if a == bits {
+                return Ok(p);
+            }
+        }
+        let p = model.evaluate_at_speed(&s, angle_of_attack)?;
+        self.last = Some((bits, p));
+        Ok(p)
     }
 }
 
@@ -406,6 +440,40 @@ pub(crate) mod test_support {
 mod tests {
     use super::test_support::{model, MS};
     use super::*;
+
+    #[test]
+    fn reuse_gives_the_bits_of_a_fresh_evaluation_for_any_order_of_repeats() {
+        let m = model();
+        // repeats of both, of the speed alone, of the angle alone across a speed change
+        // (the kept prediction belongs to the old speed), a return to an earlier pair, and
+        // 0.0 against -0.0 (equal numbers, different bits: evaluated again)
+        let seq = [
+            (2.0, 0.1),
+            (2.0, 0.1),
+            (2.0, 0.2),
+            (3.0, 0.2),
+            (3.0, 0.2),
+            (2.0, 0.2),
+            (2.0, 0.1),
+            (2.0, 0.0),
+            (2.0, -0.0),
+            (0.01, 0.3),
+            (0.01, 0.3),
+            (25.0, -0.4),
+        ];
+        let mut reuse = Reuse::default();
+        for (u, a) in seq {
+            let got = reuse.evaluate(&m, u, a).unwrap();
+            let want = m.evaluate(u, a).unwrap();
+            assert_eq!(format!("{got:?}"), format!("{want:?}"), "at U {u}, alpha {a}");
+            assert_eq!(got.lift.to_bits(), want.lift.to_bits());
+            assert_eq!(got.angle_of_attack.to_bits(), want.angle_of_attack.to_bits());
+        }
+        // a refused query is refused, and what is kept stays usable
+        assert!(reuse.evaluate(&m, f64::NAN, 0.1).is_err());
+        let got = reuse.evaluate(&m, 25.0, -0.4).unwrap();
+        assert_eq!(format!("{got:?}"), format!("{:?}", m.evaluate(25.0, -0.4).unwrap()));
+    }
 
     #[test]
     fn on_input_waits_for_both_then_predicts_each_sample() {

@@ -211,7 +211,7 @@ fn part(
 ) -> Result<Part, ReplayError> {
     let mut buf = Vec::with_capacity(pending.len() * 192);
     let mut encoded = Vec::with_capacity(pending.len());
-    let mut speed = None;
+    let mut reuse = crate::cycle::Reuse::default();
     let failed = |e: cdr::CdrError| ReplayError::output(output, format!("encoding a prediction: {e}"));
     for p in pending {
         let start = buf.len();
@@ -221,7 +221,7 @@ fn part(
                 (m.status, m.stall_fraction, keep.then(|| m.clone()))
             }
             Pending::Evaluate(r) => {
-                let o = r.outcome_reusing(model, &mut speed);
+                let o = r.outcome_reusing(model, &mut reuse);
                 let stamp = crate::msgs::Time::from_nanos(o.stamp);
                 cdr::encode_lift_prediction(stamp, frame_id, &o.numbers(), o.status, &o.text, &mut buf)
                     .map_err(failed)?;
