@@ -245,7 +245,7 @@ fn part(
 
 /// Batches through evaluation while the next one is read: with `threads` ≥ 2 one
 /// evaluation thread (splitting each batch over `threads` threads) works on batch k
-/// while the calling thread reads batch k + 1 and writes batch k − 1; with 1, everything
+/// while the calling thread writes batch k − 1 and reads batch k + 1; with 1, everything
 /// on the calling thread. At most one batch is being evaluated at a time, so the
 /// evaluation thread never waits to hand its result back.
 pub struct Pipeline<'scope> {
@@ -312,18 +312,24 @@ impl<'scope> Pipeline<'scope> {
             batch.evaluate((self.model, self.frame_id), 1, self.output)?;
             return batch.write_out(write);
         };
-        if w.in_flight {
+        let done = if w.in_flight {
             w.in_flight = false;
-            let mut done = Self::receive(w, self.output)?;
-            done.write_out(write)?;
-            self.spare = done;
-        }
+            Some(Self::receive(w, self.output)?)
+        } else {
+            None
+        };
+        // the full batch goes to the evaluation thread first, and the finished one is
+        // written while it works (three batches in turn: filling, evaluating, writing)
         let mut next = std::mem::take(&mut self.spare);
         next.keep_messages = batch.keep_messages;
         let full = std::mem::replace(batch, next);
         w.tx.send(full)
             .map_err(|_| ReplayError::output(self.output, "the prediction thread stopped"))?;
         w.in_flight = true;
+        if let Some(mut done) = done {
+            done.write_out(write)?;
+            self.spare = done;
+        }
         Ok(())
     }
 
