@@ -191,3 +191,37 @@ fn suction_peak_is_the_maximum_of_the_surface_speed() {
         }
     }
 }
+
+#[path = "model_cases.rs"]
+mod cases;
+
+/// Every station of a built wing carries the section of its own t/c = (t0/c0)/(1 + ηS):
+/// the sections are solved once per run of equal t/c on all cores and handed back to the
+/// stations in order (wing.rs). Checked against MODEL.md §3's sampled thickness, for bumps
+/// in θ (the paper's flipper) and along the span (every station its own t/c).
+#[test]
+fn every_station_has_the_section_of_its_own_thickness_ratio() {
+    use flipper_lift::model::{Model, ModelParams};
+    for (name, p) in [("default", ModelParams::default()), ("hydrofoil", cases::hydrofoil())] {
+        let m = Model::without_table(&p, flipper_lift::model::Downwash::Full).unwrap();
+        let tc0 = p.wing.thickness_ratio;
+        let mut distinct = 0;
+        for (j, st) in m.stations().iter().enumerate() {
+            // the station's t/c from its geometry: t0 / (c0 (1 + ηS)) = tc0 / (1 + ηS)
+            let tc = tc0 / (1.0 + p.bumps.amplitude * st.shape);
+            assert!((st.thickness_ratio - tc).abs() <= 1e-15 * tc, "{name} station {j}");
+            let t = 2.0
+                * (0..=20_000)
+                    .map(|i| st.section.point(PI * i as f64 / 20_000.0).1)
+                    .fold(0.0, f64::max);
+            assert!(
+                (t - tc).abs() < 1e-7,
+                "{name} station {j}: section t/c {t}, station t/c {tc}"
+            );
+            if j > 0 && st.thickness_ratio != m.stations()[j - 1].thickness_ratio {
+                distinct += 1;
+            }
+        }
+        assert!(distinct > 10, "{name}: only {distinct} changes of t/c along the span");
+    }
+}

@@ -402,24 +402,37 @@ pub fn build(p: &ModelParams, downwash: Downwash) -> Result<Stations, GeometryEr
     let cd = p.drag.profile_coefficient;
     let cd_max = p.effective_post_stall_max(area);
     let mut stations = Vec::with_capacity(kept);
-    // sections depend on t/c only: cache the last solve (the smooth wing has one t/c)
-    let mut last: Option<(f64, Section)> = None;
-    let mut g_smooth_max = f64::MIN;
+    let theta_of = |j: usize| (j as f64 + 0.5) * PI / m as f64;
+    let tc_of = |theta: f64| tc0 / (1.0 + eta * geo.shape(theta));
+    // sections depend on t/c only: one solve per run of equal t/c (the smooth wing has
+    // one), the runs solved on all cores (each solve is the same bisection wherever it
+    // runs: the same bits)
+    let tcs: Vec<f64> = (0..kept).map(|j| tc_of(theta_of(j))).collect();
+    let mut runs: Vec<usize> = Vec::new();
     for j in 0..kept {
-        let theta = (j as f64 + 0.5) * PI / m as f64;
+        if j == 0 || tcs[j].to_bits() != tcs[j - 1].to_bits() {
+            runs.push(j);
+        }
+    }
+    let solved = super::par_map_from(runs.len(), 16, |r| Section::with_thickness_ratio(tcs[runs[r]])).map_err(|e| {
+        GeometryError::Numerical {
+            what: format!("solving the sections: {e:?}"),
+        }
+    })?;
+    let mut sections = Vec::with_capacity(kept);
+    for (r, sec) in solved.into_iter().enumerate() {
+        let sec = sec?;
+        let end = runs.get(r + 1).copied().unwrap_or(kept);
+        sections.extend(std::iter::repeat_n(sec, end - runs[r]));
+    }
+    let mut g_smooth_max = f64::MIN;
+    for (j, &section) in sections.iter().enumerate() {
+        let theta = theta_of(j);
         let shape = geo.shape(theta);
         let sin = theta.sin();
         let smooth_chord = c0 * geo.smooth_chord_fraction(theta);
         let chord = smooth_chord * (1.0 + eta * shape);
-        let tc = tc0 / (1.0 + eta * shape);
-        let section = match last {
-            Some((t, sec)) if t.to_bits() == tc.to_bits() => sec,
-            _ => {
-                let sec = Section::with_thickness_ratio(tc)?;
-                last = Some((tc, sec));
-                sec
-            }
-        };
+        let tc = tc_of(theta);
         let g_s = if geo.planform == Planform::Elliptic {
             g_smooth
         } else {
