@@ -110,7 +110,7 @@ impl Request {
         let (tu, ta, now) = (self.speed_time, self.angle_time, self.now);
         let stamp = tu.max(ta);
         let p = match reuse.evaluate(model, self.flow_speed, self.angle_of_attack) {
-            Ok(p) => p,
+            Ok(p) => *p,
             // unreachable for held (validated) samples; reported, never a panic
             Err(e) => {
                 return Outcome {
@@ -155,25 +155,25 @@ pub struct Reuse {
 impl Reuse {
     /// `model.evaluate(flow_speed, angle_of_attack)`, bit for bit, from what is kept where
     /// it can be.
-    pub fn evaluate(&mut self, model: &Model, flow_speed: f64, angle_of_attack: f64) -> Result<Prediction, QueryError> {
-        let s = match self.speed {
+    pub fn evaluate(
+        &mut self,
+        model: &Model,
+        flow_speed: f64,
+        angle_of_attack: f64,
+    ) -> Result<&Prediction, QueryError> {
+        let s = match &self.speed {
             Some(s) if s.flow_speed().to_bits() == flow_speed.to_bits() => s,
             _ => {
-                let s = model.at_speed(flow_speed)?;
-                self.speed = Some(s);
                 self.last = None;
-                s
+                self.speed.insert(model.at_speed(flow_speed)?)
             }
         };
         let bits = angle_of_attack.to_bits();
-        if let Some((a, p)) = self.last {
-            if a == bits {
-                return Ok(p);
-            }
-        }
-        let p = model.evaluate_at_speed(&s, angle_of_attack)?;
-        self.last = Some((bits, p));
-        Ok(p)
+        let p = match self.last.take() {
+            Some((a, p)) if a == bits => p,
+            _ => model.evaluate_at_speed(s, angle_of_attack)?,
+        };
+        Ok(&self.last.insert((bits, p)).1)
     }
 }
 
@@ -463,7 +463,7 @@ mod tests {
         ];
         let mut reuse = Reuse::default();
         for (u, a) in seq {
-            let got = reuse.evaluate(&m, u, a).unwrap();
+            let got = *reuse.evaluate(&m, u, a).unwrap();
             let want = m.evaluate(u, a).unwrap();
             assert_eq!(format!("{got:?}"), format!("{want:?}"), "at U {u}, alpha {a}");
             assert_eq!(got.lift.to_bits(), want.lift.to_bits());
@@ -471,7 +471,7 @@ mod tests {
         }
         // a refused query is refused, and what is kept stays usable
         assert!(reuse.evaluate(&m, f64::NAN, 0.1).is_err());
-        let got = reuse.evaluate(&m, 25.0, -0.4).unwrap();
+        let got = *reuse.evaluate(&m, 25.0, -0.4).unwrap();
         assert_eq!(format!("{got:?}"), format!("{:?}", m.evaluate(25.0, -0.4).unwrap()));
     }
 
