@@ -5,13 +5,15 @@
 //!   (a) the per-cycle query `Model::evaluate` with U and α changing every call
 //!       (seeded pseudo-random U in [0.5, 4] m/s, α in [−20°, 25°]);
 //!   (b) one direct evaluation `Model::evaluate_direct` (a fresh separation search at every
-//!       station) at one (U, α);
+//!       station) at one (U, α), on all cores (its stations are spread over them), and
+//!       (b1) the same on one thread, like (a);
 //!   (c) building the model from parameters (`Model::new`).
-//! and prints medians, the ratio (b)/(a) and the accuracy of (a) against (b) at the same
-//! queries. Targets: (a) ≤ 2 µs median, (b)/(a) ≥ 10 000, (c) ≤ 2 s.
+//! and prints medians, the ratios (b)/(a) and (b1)/(a) and the accuracy of (a) against (b)
+//! at the same queries. Targets: (a) ≤ 2 µs median, (b)/(a) ≥ 10 000, (c) ≤ 2 s. (b) and
+//! (b1) alternate query by query, so that both see the same machine.
 //! `FLIPPER_LIFT_BENCH_QUICK=1` shortens it.
 
-use flipper_lift::model::{Model, ModelParams};
+use flipper_lift::model::{with_build_workers, Model, ModelParams};
 
 #[path = "../tests/model_cases.rs"]
 mod cases;
@@ -34,8 +36,11 @@ fn median(v: &mut [f64]) -> f64 {
     v[v.len() / 2]
 }
 
-/// Medians of one case: (build s, direct s, per-cycle s, accuracy (dC_L, dsf, dangle°, dC_D)).
-fn measure(p: &ModelParams, quick: bool) -> (Model, f64, f64, f64, (f64, f64, f64, f64)) {
+/// Medians of one case: (build s, direct s on all cores and on one thread, per-cycle s,
+/// accuracy (dC_L, dsf, dangle°, dC_D)).
+type Measured = (Model, f64, (f64, f64), f64, (f64, f64, f64, f64));
+
+fn measure(p: &ModelParams, quick: bool) -> Measured {
     // (c) build
     let builds = if quick { 2 } else { 5 };
     let mut tb = Vec::new();
@@ -74,11 +79,22 @@ fn measure(p: &ModelParams, quick: bool) -> (Model, f64, f64, f64, (f64, f64, f6
     // (b) direct, and the accuracy of (a) at the same queries
     let n_d = if quick { 5 } else { 25 };
     let mut td = Vec::new();
+    let mut td1 = Vec::new();
     let (mut dcl, mut dsf, mut dang, mut dcd) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for &(u, a) in queries.iter().take(n_d) {
         let t = Instant::now();
         let d = model.evaluate_direct(black_box(u), black_box(a)).expect("valid query");
         td.push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        let d1 = with_build_workers(1, || {
+            model.evaluate_direct(black_box(u), black_box(a)).expect("valid query")
+        });
+        td1.push(t.elapsed().as_secs_f64());
+        assert_eq!(
+            format!("{d:?}"),
+            format!("{d1:?}"),
+            "the direct computation depends on its thread count"
+        );
         let f = model.evaluate(u, a).expect("valid query");
         dcl = dcl.max((f.lift_coefficient - d.lift_coefficient).abs());
         dsf = dsf.max((f.stall_fraction - d.stall_fraction).abs());
@@ -91,7 +107,7 @@ fn measure(p: &ModelParams, quick: bool) -> (Model, f64, f64, f64, (f64, f64, f6
             dang = dang.max((x - y).abs().to_degrees());
         }
     }
-    let direct = median(&mut td);
+    let direct = (median(&mut td), median(&mut td1));
     (model, build, direct, per_cycle, (dcl, dsf, dang, dcd))
 }
 
@@ -105,7 +121,7 @@ fn main() {
             cases::hydrofoil(),
         ),
     ] {
-        let (model, build, direct, per_cycle, (dcl, dsf, dang, dcd)) = measure(&p, quick);
+        let (model, build, (direct, direct1), per_cycle, (dcl, dsf, dang, dcd)) = measure(&p, quick);
         println!(
             "flipper_lift model benchmark ({label}, {} stations, {} speed nodes)",
             model.stations().len(),
@@ -115,7 +131,11 @@ fn main() {
             "(c) build Model::new          median {:>10.3} ms   target <= 2000 ms",
             build * 1e3
         );
-        println!("(b) direct evaluation         median {:>10.3} ms", direct * 1e3);
+        println!(
+            "(b) direct evaluation         median {:>10.3} ms   (all cores)",
+            direct * 1e3
+        );
+        println!("(b1) direct, one thread       median {:>10.3} ms", direct1 * 1e3);
         println!(
             "(a) per-cycle evaluate        median {:>10.3} us   target <= 2 us",
             per_cycle * 1e6
@@ -124,6 +144,7 @@ fn main() {
             "    ratio (b)/(a)                    {:>10.0}      target >= 10000",
             direct / per_cycle
         );
+        println!("    ratio (b1)/(a), both on one thread {:>8.0}", direct1 / per_cycle);
         println!(
             "    accuracy of (a) vs (b) over the direct queries: |dC_L| <= {dcl:.2e}, |d stall fraction| <= {dsf:.2e}, |d derived angle| <= {dang:.2e} deg, |dC_D| <= {dcd:.2e}"
         );
