@@ -21,7 +21,7 @@
 //! C_L = L/(½ρU²A), stall fraction = Σ f_j c dy / A. Downwash is not recomputed after
 //! sections stall.
 
-use super::wing::{Station, Weights};
+use super::wing::{Load, Station, Weights};
 use super::StallSummary;
 
 /// A station's stall angle and those of its two neighbours, rad: the data of the quadratic
@@ -154,6 +154,26 @@ impl Sums {
     }
 }
 
+/// What [`Accumulator`] reads of a station: its attached and stalled weights, its attached
+/// and stalled lift weights. A [`Station`] or its packed [`Load`].
+pub trait StationLoad {
+    fn load(&self) -> (&Weights, &Weights, f64, f64);
+}
+
+impl StationLoad for Station {
+    #[inline(always)]
+    fn load(&self) -> (&Weights, &Weights, f64, f64) {
+        (&self.on, &self.off, self.attached, self.stalled)
+    }
+}
+
+impl StationLoad for Load {
+    #[inline(always)]
+    fn load(&self) -> (&Weights, &Weights, f64, f64) {
+        (&self.on, &self.off, self.attached, self.stalled)
+    }
+}
+
 /// Accumulator over stations (shared by the direct and the table path): the sums of the
 /// attached-state weights times (1 − f) and of the stalled-state weights times f, f the
 /// stalled fraction of each cell; the angle enters at [`Accumulator::finish`].
@@ -187,29 +207,31 @@ impl Accumulator {
 
     /// Adds station `st` with cell data `e`.
     #[inline(always)]
-    pub fn add(&mut self, st: &Station, e: &Cell) {
+    pub fn add(&mut self, st: &impl StationLoad, e: &Cell) {
         self.add_fraction(st, e.fraction(self.a));
     }
 
     /// [`Self::add`] with the cell's `(f, df)` ([`Cell::fraction`] at this α) made already.
     #[inline(always)]
-    pub fn add_fraction(&mut self, st: &Station, (f, df): (f64, f64)) {
-        self.on.add_scaled(&st.on, 1.0 - f);
-        self.off.add_scaled(&st.off, f);
-        self.slope += (1.0 - f) * st.attached - df * (st.attached * self.a - st.stalled);
+    pub fn add_fraction(&mut self, st: &impl StationLoad, (f, df): (f64, f64)) {
+        let (on, off, attached, stalled) = st.load();
+        self.on.add_scaled(on, 1.0 - f);
+        self.off.add_scaled(off, f);
+        self.slope += (1.0 - f) * attached - df * (attached * self.a - stalled);
     }
 
     /// Adds a station known to be attached (stalled fraction 0).
     #[inline(always)]
-    pub fn add_attached(&mut self, st: &Station) {
-        self.on.add(&st.on);
-        self.slope += st.attached;
+    pub fn add_attached(&mut self, st: &impl StationLoad) {
+        let (on, _, attached, _) = st.load();
+        self.on.add(on);
+        self.slope += attached;
     }
 
     /// Adds a station known to be fully stalled.
     #[inline(always)]
-    pub fn add_stalled(&mut self, st: &Station) {
-        self.off.add(&st.off);
+    pub fn add_stalled(&mut self, st: &impl StationLoad) {
+        self.off.add(st.load().1);
     }
 
     /// The sums, normalised by the planform area (of the full span).

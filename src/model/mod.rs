@@ -1436,7 +1436,7 @@ impl Model {
                 }
             }
             for (k, &m) in members.iter().enumerate() {
-                let st = &self.wing.stations[(m & !NEAR_BREAK) as usize];
+                let st = &self.wing.loads[(m & !NEAR_BREAK) as usize];
                 match kind[k] {
                     ATTACHED => acc.add_attached(st),
                     STALLED => acc.add_stalled(st),
@@ -1446,7 +1446,7 @@ impl Model {
         } else {
             for &m in members {
                 let j = (m & !NEAR_BREAK) as usize;
-                let st = &self.wing.stations[j];
+                let st = &self.wing.loads[j];
                 match member_kind(a, bounds[j]) {
                     ATTACHED => acc.add_attached(st),
                     STALLED => acc.add_stalled(st),

@@ -94,10 +94,34 @@ impl Weights {
     }
 }
 
+/// What the per-cycle sums need of a station, packed into two cache lines (the same numbers
+/// as the station's; the per-cycle path reads these instead of the whole [`Station`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C, align(64))]
+pub struct Load {
+    pub on: Weights,
+    pub off: Weights,
+    pub attached: f64,
+    pub stalled: f64,
+}
+
+impl Load {
+    pub fn of(st: &Station) -> Self {
+        Load {
+            on: st.on,
+            off: st.off,
+            attached: st.attached,
+            stalled: st.stalled,
+        }
+    }
+}
+
 /// The stations and the wing-level numbers.
 #[derive(Debug, Clone)]
 pub struct Stations {
     pub stations: Vec<Station>,
+    /// The per-cycle part of each station ([`Load`]), packed: what the per-cycle sums read.
+    pub loads: Vec<Load>,
     /// Whether the half-span fold is used.
     pub folded: bool,
     /// Planform area A of the full span, m² (closed form of ∫c dy, or Gauss–Legendre).
@@ -483,8 +507,10 @@ pub fn build(p: &ModelParams, downwash: Downwash) -> Result<Stations, GeometryEr
             off: weights(stalled, 0.5 * cd_max * cell_area, cell_area),
         });
     }
+    let loads = stations.iter().map(Load::of).collect();
     Ok(Stations {
         stations,
+        loads,
         folded,
         area,
         b,
