@@ -743,9 +743,9 @@ impl McapStream {
         if self.done {
             return Ok(false);
         }
-        let path = self.path.clone();
+        // the path is copied into an error only, not once a message
         let merr = |e: mcap::McapError| ReplayError::Mcap {
-            path: path.clone(),
+            path: self.path.clone(),
             err: e,
         };
         while let Some(event) = self.reader.next_event() {
