@@ -21,8 +21,9 @@
 //! missed by up to 6e-2 rad at a station. Measured worst then: humpback 2.1e-5 / 9.5e-5 /
 //! 1.0e-3°; fixed_speed 2.3e-6 / 4.8e-6 / 7.5e-3°; eta = 0.1 1.2e-5 / 4.9e-5 / 7.6e-4°.
 //!
-//! Not covered by these speeds: within 6e-5 of a table interval of a located break (the
-//! bisection's resolution) the station concerned can still be on the wrong side.
+//! Not covered by these speeds: within 1.5e-8 of a table interval of a located break (the
+//! bisection's resolution, `breaks::HALVINGS`) the station concerned can still be on the
+//! wrong side.
 
 use flipper_lift::model::{CalibrationMode, Model, ModelParams};
 use flipper_lift::params::{Config, ParamValue};
@@ -311,4 +312,23 @@ fn fast_path_matches_direct_table_theta_bumps() {
     // the branches in ln distance: 8.3e-4, 2.1e-3, 0.015°, 2.0e-5 below 0.25 m/s).
     let m = Model::new(&planforms::table_wing()).unwrap();
     check(&m, "table, theta bumps", 1e-4, 0.01);
+}
+
+#[test]
+fn fast_path_matches_direct_on_thick_sections_beyond_the_property_range() {
+    // tests/prop_model.rs asserts the fast path for random geometries of t/c 0.10–0.22 only
+    // (coarse random wings of 24–66 stations beyond it exceed the tolerance now and then, by
+    // up to 1.2× in 2 of 6 rounds of 100 on 2026-12-15). Two shipped shapes made thick, with
+    // their own station counts. Measured (2026-12-15): hydrofoil t/c 0.26 1.3e-5 in C_L,
+    // 5.9e-5 in stall fraction, 1.2e-3°; flipper t/c 0.28 1.2e-5, 5.1e-5, 1.2e-3°. With 14
+    // halvings per break (breaks::HALVINGS, before) the flipper was 2.6e-4 / 4.3e-4 off at
+    // α = 0, U = 1.2158 m/s, just past a break where a station leaves α_st = 0.
+    let mut hydro = planforms::hydrofoil();
+    hydro.wing.thickness_ratio = 0.26;
+    let mut flipper = ModelParams::default();
+    flipper.wing.thickness_ratio = 0.28;
+    for (label, p) in [("hydrofoil, t/c 0.26", hydro), ("humpback, t/c 0.28", flipper)] {
+        let m = Model::new(&p).unwrap();
+        check(&m, label, 1e-4, 0.01);
+    }
 }

@@ -291,11 +291,19 @@ pub fn suspect(a: &[f64], m: usize, never: f64) -> bool {
     d > 2e-4 && d > 4.0 * dl.max(dr)
 }
 
+/// Halvings of a break's bisection: 2⁻²⁶ = 1.5e-8 of a table interval (about 2e-9 in ln U).
+/// With 14 (6e-5 of an interval) a station just past a break that leaves α_st = 0 could
+/// still be taken as stalled at α = 0 inside that window: the flipper at t/c 0.28 was
+/// 4.3e-4 off in stall fraction and 2.6e-4 in C_L at α = 0, U = 1.2158 m/s (test
+/// `fast_path_matches_direct_on_thick_sections_beyond_the_property_range`). Each halving
+/// is one separation search of one station.
+pub const HALVINGS: usize = 26;
+
 /// Locates the break of a station in interval `m` of its node values `a` by bisection
 /// (`at(t)` = α_st at t of the interval, a fresh separation search): a sample is on the
 /// left branch if it is closer to the continuation of the left nodes than to that of the
 /// right ones (for a change from or to 0 or `never`: if it is in the same state as the
-/// left node). 14 halvings: the break is known to 6e-5 of an interval. Every sample is kept
+/// left node). [`HALVINGS`] halvings: the break is known to 1.5e-8 of an interval. Every sample is kept
 /// as a point of its branch; a regular branch (not 0 or `never`) is then filled with fresh
 /// samples graded in the distance to the break ([`FILL_FLOOR`]), also beyond the interval:
 /// `reach` = (left, right) is how far (intervals) each branch extends beyond
@@ -329,7 +337,7 @@ pub fn locate(station: usize, a: &[f64], m: usize, never: f64, reach: (f64, f64)
     };
     let (mut tl, mut vl, mut tr, mut vr) = (0.0, x, 1.0, y);
     let (mut left, mut right) = (Vec::new(), Vec::new());
-    for _ in 0..14 {
+    for _ in 0..HALVINGS {
         let t = 0.5 * (tl + tr);
         let v = at(t);
         if on_left(t, v) {
@@ -554,15 +562,16 @@ mod tests {
             calls.set(calls.get() + 1);
             f(5.0 + t)
         });
-        assert!(b.t_left < 0.3 && b.t_right >= 0.3 && b.t_right - b.t_left < 1e-4);
-        // the bisection (14) and the fills of the one regular side (at most 17 targets)
-        assert!(calls.get() <= 14 + 17, "{} searches", calls.get());
+        assert!(b.t_left < 0.3 && b.t_right >= 0.3 && b.t_right - b.t_left < 2e-8);
+        // the bisection and the fills of the one regular side (at most 17 targets)
+        assert!(calls.get() <= HALVINGS + 17, "{} searches", calls.get());
         let brk = [b];
         // the stencil of interval i is intervals i − 1 ..= i + 1, an override covers one more
         // on each side. Error: on the 0 side none;
         // on the rising side the τ^{1/4} term is interpolated within 6.8e-4 of the rise (the
         // bound above), but just right of the break the nearest sample is the
-        // bisection's, 6e-5 off: within 1e-3 of the break up to 0.05 · (1e-3)^{1/4} = 9e-3
+        // bisection's (the bound was set with 14 halvings, 6e-5 off): within 1e-3 of the
+        // break up to 0.05 · (1e-3)^{1/4} = 9e-3
         for i in 3..=7 {
             let base = i - 1;
             let o = override_for(&a, &brk, i, base).expect("the break is in the stencil");
