@@ -157,9 +157,11 @@ struct Batch {
     data: Vec<u8>,
 }
 
-/// Messages per batch, and batches in flight.
+/// Messages per batch, and batches in flight: 8 (about 4 MiB) so that the writing thread,
+/// the longest stage on a cruise, is rarely kept waiting by a burst of the others (4 gave
+/// a cruise replay 0.45–0.51 s, 8 0.41–0.44 s, 16 and 32 no more and 5–12 MB more).
 const BATCH: usize = 4096;
-const IN_FLIGHT: usize = 4;
+const IN_FLIGHT: usize = 8;
 
 /// The writing thread: its queue, and the writer it gives back when the queue closes.
 struct WriterThread {

@@ -15,8 +15,9 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::thread::Scope;
 
 /// Input messages per batch: large enough that starting the workers costs nothing
-/// (~20 µs against ~10 ms of work), small enough to keep memory flat (a few MiB).
-pub const MESSAGES: usize = 16384;
+/// (~20 µs against ~5 ms of work), small enough to keep memory flat (three batches in turn,
+/// a few MiB; 16384 made the replay's peak RSS 40 MB instead of 32, for no speed).
+pub const MESSAGES: usize = 8192;
 
 /// Below this many predictions a batch is evaluated on the calling thread.
 const PARALLEL_FROM: usize = 512;
