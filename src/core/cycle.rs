@@ -106,11 +106,11 @@ impl Request {
     /// The message's parts before it is built ([`Outcome`]): what
     /// [`Self::complete_reusing`] turns into the message, for callers that encode it
     /// without building it (the replay).
-    pub fn outcome_reusing(&self, model: &Model, reuse: &mut Reuse) -> Outcome {
+    pub fn outcome_reusing<'r>(&self, model: &Model, reuse: &'r mut Reuse) -> Outcome<'r> {
         let (tu, ta, now) = (self.speed_time, self.angle_time, self.now);
         let stamp = tu.max(ta);
         let p = match reuse.evaluate(model, self.flow_speed, self.angle_of_attack) {
-            Ok(p) => *p,
+            Ok(p) => p,
             // unreachable for held (validated) samples; reported, never a panic
             Err(e) => {
                 return Outcome {
@@ -124,7 +124,7 @@ impl Request {
         let stale_speed = now - tu > self.timeout_ns;
         let stale_aoa = now - ta > self.timeout_ns;
         let (status, text) = status_of(
-            &p,
+            p,
             stale_speed,
             stale_aoa,
             (now - tu) as f64 * 1e-9,
@@ -181,17 +181,18 @@ impl Reuse {
 /// (`None` when the model refused the query: `INVALID_INPUT`, every number 0), the stamp
 /// (ns), the status and its text.
 #[derive(Debug, Clone)]
-pub struct Outcome {
-    pub prediction: Option<Prediction>,
+pub struct Outcome<'a> {
+    /// Borrowed from the [`Reuse`] that made or kept it (no copy of the prediction).
+    pub prediction: Option<&'a Prediction>,
     pub stamp: i64,
     pub status: u8,
     pub text: Cow<'static, str>,
 }
 
-impl Outcome {
+impl Outcome<'_> {
     /// The message, `header.frame_id` `frame_id`.
     pub fn into_message(self, frame_id: &str) -> LiftPrediction {
-        match &self.prediction {
+        match self.prediction {
             Some(p) => to_message(p, self.stamp, frame_id, self.status, self.text.into_owned()),
             None => invalid_message(self.stamp, frame_id, self.text.into_owned()),
         }
@@ -199,7 +200,7 @@ impl Outcome {
 
     /// The message's numeric fields in message order ([`LiftPrediction::numbers`]).
     pub fn numbers(&self) -> [f64; 13] {
-        self.prediction.as_ref().map_or([0.0; 13], super::outputs::numbers)
+        self.prediction.map_or([0.0; 13], super::outputs::numbers)
     }
 }
 

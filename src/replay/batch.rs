@@ -226,7 +226,7 @@ fn part(
                 let stamp = crate::msgs::Time::from_nanos(o.stamp);
                 cdr::encode_lift_prediction(stamp, frame_id, &o.numbers(), o.status, &o.text, &mut buf)
                     .map_err(failed)?;
-                let stall_fraction = o.prediction.as_ref().map_or(0.0, |p| p.stall_fraction);
+                let stall_fraction = o.prediction.map_or(0.0, |p| p.stall_fraction);
                 (
                     o.status,
                     stall_fraction,
