@@ -456,7 +456,7 @@ pub fn build(p: &ModelParams, downwash: Downwash) -> Result<Stations, GeometryEr
         let sin = theta.sin();
         let smooth_chord = c0 * geo.smooth_chord_fraction(theta);
         let chord = smooth_chord * (1.0 + eta * shape);
-        let tc = tc_of(theta);
+        let tc = tcs[j];
         let g_s = if geo.planform == Planform::Elliptic {
             g_smooth
         } else {
