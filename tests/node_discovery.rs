@@ -186,14 +186,21 @@ fn heartbeat_last(rest: &str, w: &str) -> Option<u64> {
 /// delay the node by the 3 s period. And every call is answered within 1.5 s (about
 /// 0.01 s here; 3 s when the request waited for the HEARTBEAT). Without the fix (the DATA's
 /// sequence number not held) it failed 4 runs of 4, with the fix it passed 3 of 3 with 1-4
-/// samples requested on the match.
+/// samples requested on the match. Fast DDS ignores a request for a sample it has only
+/// just sent (nack suppression, lifted by its event thread): under load (two busy loops)
+/// the request on the match was let pass in 1 of 8 runs and the call took 3.01 s (a CI run
+/// failed the same way), so the node repeats that request while the sample is missing
+/// (30 ms, then doubling); 18 of 18 runs under the same load passed, slowest call 0.047 s,
+/// 0-2 samples a run asked for again. A slow call fails with its traffic in the message.
 #[test]
 fn a_request_that_came_before_the_writer_proxy_is_requested_on_the_match() {
     assert_isolated();
     let d = unique_domain_id(BASE);
     let _node = NodeProc::start(d, &["-p", "inputs.timeout:=100.0"]);
-    let (mut requested_early, mut slowest) = (0, 0.0f64);
+    let (mut requested_early, mut repeated, mut slowest) = (0, 0, 0.0f64);
     for round in 0..ROUNDS {
+        // (sent, answered) of each call, CLOCK_MONOTONIC seconds like the trace's
+        let mut calls: Vec<(f64, f64)> = Vec::new();
         let (tracer, rx) = trace(60.0);
         std::thread::sleep(Duration::from_millis(500)); // python up, socket bound
         let first = format!("{}", 50 + CALLS * round);
@@ -209,8 +216,12 @@ fn a_request_that_came_before_the_writer_proxy_is_requested_on_the_match() {
                 .next("set_call", Duration::from_secs(90))
                 .unwrap_or_else(|| panic!("round {round}: no answer to call {k}"));
             assert_eq!(r["ok"], true, "round {round}, call {k}: {r}");
-            let took = (r["t"].as_i64().unwrap() - r["sent"].as_i64().unwrap()) as f64 * 1e-9;
-            slowest = slowest.max(took);
+            let (sent, t) = (
+                r["sent"].as_i64().unwrap() as f64 * 1e-9,
+                r["t"].as_i64().unwrap() as f64 * 1e-9,
+            );
+            calls.push((sent, t));
+            slowest = slowest.max(t - sent);
         }
         std::thread::sleep(Duration::from_millis(100));
         drop(set);
@@ -237,6 +248,19 @@ fn a_request_that_came_before_the_writer_proxy_is_requested_on_the_match() {
                     continue; // received: never requested again
                 };
                 requested_early += 1;
+                // asked again before Fast DDS resent it (the node repeats a request on the
+                // match that Fast DDS ignored)
+                let resent = later
+                    .iter()
+                    .position(|&(_, s, r)| s.starts_with("010f") && data_of(r).contains(&(w, n)));
+                if later[req + 1..resent.unwrap_or(later.len()).max(req + 1)]
+                    .iter()
+                    .any(|&(_, s, r)| {
+                        s.starts_with("0112") && requests_of(r).iter().any(|&(rw, a, b)| rw == w && a <= n && n <= b)
+                    })
+                {
+                    repeated += 1;
+                }
                 // Fast DDS's first periodic HEARTBEAT of that writer announcing n, if any
                 let hb = later.iter().position(|&(th, s, r)| {
                     th >= t + 1.0 && s.starts_with("010f") && heartbeat_last(r, w).is_some_and(|l| l >= n)
@@ -252,10 +276,28 @@ fn a_request_that_came_before_the_writer_proxy_is_requested_on_the_match() {
                 );
             }
         }
+        // every call answered within 1.5 s; a slow one shows its traffic
+        for &(sent, t) in &calls {
+            assert!(
+                t - sent < 1.5,
+                "round {round}: a call took {:.3} s; the traffic from 0.2 s before it was sent to its answer:\n{}",
+                t - sent,
+                lines
+                    .iter()
+                    .filter(|l| {
+                        l.split(' ')
+                            .next()
+                            .and_then(|x| x.parse().ok())
+                            .is_some_and(|tl: f64| (sent - 0.2..=t + 0.05).contains(&tl))
+                    })
+                    .map(String::as_str)
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            );
+        }
     }
-    // every call answered within 1.5 s
-    assert!(slowest < 1.5, "slowest answer {slowest:.3} s");
     eprintln!(
-        "{ROUNDS} x {CALLS} calls, slowest answer {slowest:.3} s, {requested_early} samples requested on the match"
+        "{ROUNDS} x {CALLS} calls, slowest answer {slowest:.3} s, {requested_early} samples requested on the match, \
+         {repeated} of them again before Fast DDS resent them"
     );
 }
