@@ -317,8 +317,9 @@ fn fast_path_matches_direct_table_theta_bumps() {
 #[test]
 fn fast_path_matches_direct_on_thick_sections_beyond_the_property_range() {
     // tests/prop_model.rs asserts the fast path for random geometries of t/c 0.10–0.22 only
-    // (coarse random wings of 24–66 stations beyond it exceed the tolerance now and then, by
-    // up to 1.2× in 2 of 6 rounds of 100 on 2026-12-15). Two shipped shapes made thick, with
+    // (coarse random wings of 24–66 stations beyond it exceeded the tolerance now and then, by
+    // up to 1.2× in 2 of 6 rounds of 100 on 2026-12-15; 9 rounds of 100 passed on 2026-12-24
+    // with steep stretches refined, see the next test). Two shipped shapes made thick, with
     // their own station counts. Measured (2026-12-15): hydrofoil t/c 0.26 1.3e-5 in C_L,
     // 5.9e-5 in stall fraction, 1.2e-3°; flipper t/c 0.28 1.2e-5, 5.1e-5, 1.2e-3°. With 14
     // halvings per break (breaks::HALVINGS, before) the flipper was 2.6e-4 / 4.3e-4 off at
@@ -331,4 +332,73 @@ fn fast_path_matches_direct_on_thick_sections_beyond_the_property_range() {
         let m = Model::new(&p).unwrap();
         check(&m, label, 1e-4, 0.01);
     }
+}
+
+#[test]
+fn a_steep_smooth_stall_angle_is_refined_between_the_table_nodes() {
+    // A coarse thick random geometry of tests/prop_model.rs beyond its t/c range (found
+    // 2026-12-15, seed 12; semi-span 0.2 m, root chord 0.41 m, t/c 0.298, 24 stations, an
+    // aspect ratio of 0.6). Its root station's α_st falls 4–5° per table interval at
+    // 0.42–0.48 m/s (32.0°, 28.0°, 23.6°, 18.9° at four nodes), with no break, and the cubic
+    // through the nodes missed it by up to 1.6e-4 rad: 2.1e-4 in C_L and 3.3e-4 in stall
+    // fraction at α = 27.5°, 1.6e-4 in C_L,max; over the whole table the stall fraction was
+    // up to 1.4e-3 off (α ≈ −19°, 0.59 m/s), also where a branch next to a break missed
+    // (0.9–1.4 m/s). Such station-intervals are found by a fresh search at the interval's
+    // middle and get three more samples (Model docs, REFINE_TOL). Checked at the usual
+    // off-node speeds over the whole table, and densely (11 speeds per interval over
+    // 0.3–0.7 m/s, where the cubic missed most) per station: α_st within 5e-5 rad (a
+    // stall-fraction error of about twice that: 3.3e-4 for the 1.6e-4 miss), C_L and stall
+    // fraction within 1e-4.
+    let set: Vec<(String, ParamValue)> = [
+        ("wing.semi_span", ParamValue::Double(0.2)),
+        ("wing.root_chord", ParamValue::Double(0.4063821803172627)),
+        ("wing.thickness_ratio", ParamValue::Double(0.2980750385642523)),
+        ("bumps.amplitude", ParamValue::Double(0.006117858350258809)),
+        ("bumps.wavenumber", ParamValue::Integer(1)),
+        ("numerics.stations", ParamValue::Integer(24)),
+        ("numerics.max_speed", ParamValue::Double(4.0)),
+    ]
+    .into_iter()
+    .map(|(n, v)| (n.to_string(), v))
+    .collect();
+    let m = Model::new(&Config::default().with(&set).unwrap().model).unwrap();
+    assert!(m.table_refined() > 0, "no station-interval refined");
+    check(&m, "thick small wing, t/c 0.298", 1e-4, 0.01);
+    let s = m.table_speeds();
+    let dense: Vec<f64> = (0..s.len() - 1)
+        .flat_map(|i| {
+            let (a, b) = (s[i].ln(), s[i + 1].ln());
+            (1..12).map(move |k| (a + k as f64 / 12.0 * (b - a)).exp())
+        })
+        .filter(|u| (0.3..0.7).contains(u))
+        .collect();
+    let mut worst_st = (0.0f64, 0.0, 0);
+    for &u in &dense {
+        let fast = m.table_stall_angles(u).unwrap().expect("a speed table");
+        for (j, (f, d)) in fast.iter().zip(m.stall_angles(u).unwrap()).enumerate() {
+            if (f - d).abs() > worst_st.0 {
+                worst_st = ((f - d).abs(), u, j);
+            }
+        }
+    }
+    let alphas: Vec<f64> = (-50..=50).map(|i| (i as f64 * 0.6).to_radians()).collect();
+    let (mut cl, mut sf) = (0.0f64, 0.0f64);
+    for &u in &dense {
+        for p in &m.curve(u, &alphas).unwrap().points {
+            let f = m.evaluate(u, p.alpha).unwrap();
+            cl = cl.max((f.lift_coefficient - p.lift_coefficient).abs());
+            sf = sf.max((f.stall_fraction - p.stall_fraction).abs());
+        }
+    }
+    eprintln!(
+        "thick small wing, {} speeds in 0.3..0.7 m/s, {} refined station-intervals: worst |d alpha_st| = {:.2e} rad \
+         (station {} at {:.4} m/s), |dC_L| = {cl:.2e}, |d stall fraction| = {sf:.2e}",
+        dense.len(),
+        m.table_refined(),
+        worst_st.0,
+        worst_st.2,
+        worst_st.1
+    );
+    assert!(worst_st.0 <= 5e-5, "a station's alpha_st off by {:.2e} rad", worst_st.0);
+    assert!(cl <= 1e-4 && sf <= 1e-4, "C_L {cl:.2e} or stall fraction {sf:.2e} off");
 }

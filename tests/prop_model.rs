@@ -29,6 +29,12 @@
 //! to 1.9e-4; one stall fraction, one α_CLmax), the code after 7 of 12: on the per-query
 //! stall fraction (up to 2.3e-4) in 5, C_L (1.9e-4) in 1 and C_L,max (1.15e-4) in 1, the
 //! table's own resolution of thick sections' stall angles; so the range stays 0.10–0.22.
+//! On 2026-12-24 the table started refining the station-intervals where its cubic misses a
+//! fresh search at the middle (mod.rs `REFINE_TOL`; the case of seed 12, t/c 0.298, was
+//! 1.4e-3 off in stall fraction over its table): over t/c 0.22–0.3, 9 rounds of 100 (seeds
+//! 1–8 and 12, `PROPTEST_RNG_SEED`) then passed. The range in CI stays 0.10–0.22 all the same:
+//! 900 cases bound a failure rate only to about 1e-3 per case, and CI's 32 random cases a run
+//! would then fail now and then.
 //! Properties, each against an independent reference (not the function under test):
 //! - every output finite, stall fraction in [0, 1];
 //! - stall fraction non-decreasing in |α| at fixed U (the stalled set only grows);

@@ -79,6 +79,9 @@ pub fn z_of_distance(tau: f64) -> f64 {
 pub struct Part {
     t_ref: f64,
     dir: f64,
+    /// The points' t (the caller's frame), in the order of `z`: kept so that samples can be
+    /// added ([`Part::with`]).
+    t: Vec<f64>,
     z: Vec<f64>,
     v: Vec<f64>,
     /// With four points or more, per stencil start b the values divided by their Lagrange
@@ -91,15 +94,16 @@ impl Part {
     /// The branch through `points` (t, v) (absolute t in the caller's frame) at distance
     /// `dir · (t − t_ref)` from the break; points at τ ≤ 0 or repeated z are dropped.
     fn new(t_ref: f64, dir: f64, points: &[(f64, f64)]) -> Self {
-        let mut zv: Vec<(f64, f64)> = points
+        let mut zv: Vec<(f64, f64, f64)> = points
             .iter()
             .filter(|p| dir * (p.0 - t_ref) > 0.0)
-            .map(|&(t, v)| (z_of_distance(dir * (t - t_ref)), v))
+            .map(|&(t, v)| (z_of_distance(dir * (t - t_ref)), v, t))
             .collect();
         zv.sort_by(|a, b| a.0.total_cmp(&b.0));
         zv.dedup_by(|a, b| (a.0 - b.0).abs() <= 1e-9);
         let z: Vec<f64> = zv.iter().map(|p| p.0).collect();
         let v: Vec<f64> = zv.iter().map(|p| p.1).collect();
+        let t: Vec<f64> = zv.iter().map(|p| p.2).collect();
         let scaled = (0..(z.len() + 1).saturating_sub(4))
             .map(|b| {
                 let mut c = [0.0; 4];
@@ -113,10 +117,19 @@ impl Part {
         Part {
             t_ref,
             dir,
+            t,
             z,
             v,
             scaled,
         }
+    }
+
+    /// The branch through its points and `extra` (t, v) (those at τ ≤ 0 dropped; a point
+    /// at the z of one it has replaces nothing).
+    fn with(&self, extra: &[(f64, f64)]) -> Part {
+        let mut pts: Vec<(f64, f64)> = self.t.iter().copied().zip(self.v.iter().copied()).collect();
+        pts.extend_from_slice(extra);
+        Part::new(self.t_ref, self.dir, &pts)
     }
 
     /// The start of the four points used around `z` (0 with fewer than four points).
@@ -244,6 +257,46 @@ impl Override {
             (a.min(c), b.max(d))
         };
         (lo.max(0.0), hi.max(0.0))
+    }
+}
+
+/// How far left of its interval a refinement's part has its reference point (intervals):
+/// there z = [`z_of_distance`] is t itself to 2e-5 of its slope's change over the interval
+/// (τ ≥ 9), so the part is plain 4-point Lagrange in t over its points.
+const REFINED_REF: f64 = 10.0;
+
+impl Override {
+    /// A station's α_st over one table interval where it has no break but the cubic through
+    /// the four table nodes misses it (a steep smooth stretch: a thick small wing's root
+    /// station at low speed falls 4–5° per interval): 4-point Lagrange in t over `points`
+    /// (t, α_st), t in the interval's units from its left node: the cubic's four nodes and
+    /// samples inside the interval.
+    pub fn refined(points: &[(f64, f64)]) -> Override {
+        Override {
+            split: f64::INFINITY,
+            left: Part::new(-REFINED_REF, 1.0, points),
+            right: Part::default(),
+        }
+    }
+
+    /// The same override with samples `extra` (t, α_st) inside its interval added to the
+    /// branch on their side of the split (where a branch's own points missed α_st there).
+    pub fn with_samples(&self, extra: &[(f64, f64)]) -> Override {
+        let l: Vec<(f64, f64)> = extra.iter().copied().filter(|p| p.0 < self.split).collect();
+        let r: Vec<(f64, f64)> = extra.iter().copied().filter(|p| p.0 >= self.split).collect();
+        Override {
+            split: self.split,
+            left: if l.is_empty() {
+                self.left.clone()
+            } else {
+                self.left.with(&l)
+            },
+            right: if r.is_empty() {
+                self.right.clone()
+            } else {
+                self.right.with(&r)
+            },
+        }
     }
 }
 

@@ -179,6 +179,22 @@ pub struct Curve {
 /// path over the whole range (tests/model_fast_path.rs); 4.5 per unit did not (1.3e-4).
 pub const TABLE_NODES_PER_LN: f64 = 7.0;
 
+/// Largest error of a station's α_st (rad) left to the cubic through the four table nodes of
+/// an interval; where a fresh search at the interval's middle shows more, the interval is
+/// refined (`refine_steep_stretches`). 1e-5 rad: 2e-5 in stall fraction at the root station
+/// of a 24-station wing, a fifth of the 1e-4 (a miss of 1.6e-4 rad there gave 3.3e-4).
+pub const REFINE_TOL: f64 = 1e-5;
+
+/// Station-intervals whose estimated cubic error exceeds this (rad) get the middle search:
+/// the estimate (`CUBIC_ERROR_PER_D4` × the fourth difference of the nodes) was up to 6×
+/// below the miss at the middle on the default flipper, so it is set that far below
+/// [`REFINE_TOL`].
+pub const REFINE_TRIGGER: f64 = REFINE_TOL / 6.0;
+
+/// The cubic's interpolation error per unit fourth difference of the nodes at the
+/// interval's middle: |t(t+1)(t−1)(t−2)|/4! at t = ½ = 9/16/24.
+const CUBIC_ERROR_PER_D4: f64 = 9.0 / 16.0 / 24.0;
+
 /// A built model: the geometry-only work done, ready for per-cycle queries.
 ///
 /// Built by [`Model::new`]: the lifting line is solved, the stations and their exact
@@ -186,7 +202,9 @@ pub const TABLE_NODES_PER_LN: f64 = 7.0;
 /// angles) is computed at speeds uniform in ln U from the speed floor to
 /// `numerics.max_speed`. [`Model::evaluate`] interpolates that table (4-point Lagrange in
 /// ln U; one-sided around the breaks of a station's α_st in speed located at build time,
-/// see [`breaks`]) and sums the stations: no separation search at query time.
+/// see [`breaks`]; through three more samples where a fresh search at an interval's middle
+/// shows that the interpolation misses α_st by more than [`REFINE_TOL`]) and sums the
+/// stations: no separation search at query time.
 /// [`Model::evaluate_direct`] does a fresh separation search at every station instead; the
 /// two agree within 1e-4 in C_L and stall fraction and 0.01° in the derived angles.
 #[derive(Debug, Clone)]
@@ -503,6 +521,8 @@ struct SpeedTable {
     overrides: Vec<breaks::Override>,
     /// Number of located breaks (diagnostics).
     n_breaks: usize,
+    /// Number of the overrides that refine a steep smooth stretch (no break; diagnostics).
+    n_refined: usize,
 }
 
 /// Sub-intervals of the derived-angle grid per speed-table interval.
@@ -751,6 +771,7 @@ impl Model {
                 over_index: Vec::new(),
                 overrides: Vec::new(),
                 n_breaks: 0,
+                n_refined: 0,
             },
             validity_per_alpha: 0.0,
             memo: DirectMemo::default(),
@@ -841,6 +862,111 @@ impl Model {
             })
     }
 
+    /// Refines the station-intervals without an override where the cubic through the four
+    /// table nodes misses α_st (see [`REFINE_TOL`]): candidates by the fourth difference of
+    /// the node values, then a fresh search at the interval's middle; where the cubic misses
+    /// that by more than the tolerance, two more at its quarters, and an
+    /// [`breaks::Override::refined`] through the nodes and the three samples. Returns the
+    /// number of refined station-intervals.
+    fn refine_steep_stretches(
+        &self,
+        alpha: &[f64],
+        nodes: usize,
+        lo: f64,
+        step: f64,
+        over_index: &mut [u32],
+        overrides: &mut Vec<breaks::Override>,
+    ) -> Result<usize, NumericalFailure> {
+        let n_st = self.wing.stations.len();
+        if nodes < 5 {
+            return Ok(0);
+        }
+        let base_of = |i: usize| i.saturating_sub(1).min(nodes - 4);
+        let never = stall::NEVER;
+        let mut candidates: Vec<(usize, usize, f64)> = Vec::new();
+        for j in 0..n_st {
+            let a = &alpha[j * nodes..(j + 1) * nodes];
+            for i in 0..nodes - 1 {
+                if over_index[i * n_st + j] != u32::MAX {
+                    continue;
+                }
+                let b = base_of(i);
+                // the states at 0 and NEVER are the breaks' business
+                if a[b..b + 4].iter().any(|&v| v <= 0.0 || v >= never) {
+                    continue;
+                }
+                let d4 = [b as isize - 1, b as isize]
+                    .into_iter()
+                    .filter(|&w| w >= 0 && (w as usize) + 4 < nodes)
+                    .map(|w| {
+                        let w = w as usize;
+                        (a[w] - 4.0 * a[w + 1] + 6.0 * a[w + 2] - 4.0 * a[w + 3] + a[w + 4]).abs()
+                    })
+                    .fold(0.0, f64::max);
+                if CUBIC_ERROR_PER_D4 * d4 > REFINE_TRIGGER {
+                    let (_, w) = lagrange4(i as f64 + 0.5, nodes);
+                    let cubic: f64 = (0..4).map(|q| w[q] * a[b + q]).sum();
+                    candidates.push((j, i, cubic));
+                }
+            }
+        }
+        // ... and the overrides next to breaks whose branch misses it at the middle
+        for (i, row) in over_index.chunks(n_st).enumerate().take(nodes - 1) {
+            for (j, &k) in row.iter().enumerate() {
+                if k != u32::MAX {
+                    let o: &breaks::Override = &overrides[k as usize];
+                    if !o.split.is_finite() || (o.split - 0.5).abs() > 0.1 {
+                        candidates.push((j, i, o.eval(0.5)));
+                    }
+                }
+            }
+        }
+        let search = |j: usize, x: f64| self.station_stall_angle(j, &self.wing.stations[j], (lo + step * x).exp());
+        let mid = par_map(candidates.len(), |k| {
+            let (j, i, _) = candidates[k];
+            search(j, i as f64 + 0.5)
+        })?
+        .into_iter()
+        .collect::<Result<Vec<_>, SolverFailure>>()?;
+        let missed: Vec<(usize, usize, f64)> = candidates
+            .iter()
+            .zip(&mid)
+            .filter(|((_, _, cubic), &v)| (cubic - v).abs() > REFINE_TOL)
+            .map(|(&(j, i, _), &v)| (j, i, v))
+            .collect();
+        let quarters = par_map(2 * missed.len(), |k| {
+            let (j, i, _) = missed[k / 2];
+            search(j, i as f64 + if k % 2 == 0 { 0.25 } else { 0.75 })
+        })?
+        .into_iter()
+        .collect::<Result<Vec<_>, SolverFailure>>()?;
+        let mut refined = 0;
+        for (k, &(j, i, v_mid)) in missed.iter().enumerate() {
+            let samples = [(0.25, quarters[2 * k]), (0.5, v_mid), (0.75, quarters[2 * k + 1])];
+            let slot = &mut over_index[i * n_st + j];
+            if *slot != u32::MAX {
+                // a branch next to a break: the samples on its side, where they are not in
+                // the states at 0 and NEVER that the break separates
+                let extra: Vec<(f64, f64)> = samples.into_iter().filter(|p| p.1 > 0.0 && p.1 < never).collect();
+                let o = &mut overrides[*slot as usize];
+                *o = o.with_samples(&extra);
+                continue;
+            }
+            if samples.iter().any(|p| p.1 <= 0.0 || p.1 >= never) {
+                continue; // a break the nodes did not show: left to the cubic
+            }
+            refined += 1;
+            let b = base_of(i);
+            let mut pts: Vec<(f64, f64)> = (0..4)
+                .map(|q| ((b + q) as f64 - i as f64, alpha[j * nodes + b + q]))
+                .collect();
+            pts.extend(samples);
+            *slot = overrides.len() as u32;
+            overrides.push(breaks::Override::refined(&pts));
+        }
+        Ok(refined)
+    }
+
     fn build_table(&self) -> Result<SpeedTable, NumericalFailure> {
         let lo = self.params.stall.speed_floor.ln();
         let hi = self.params.numerics.max_speed.ln();
@@ -917,6 +1043,7 @@ impl Model {
                 }
             }
         }
+        let n_refined = self.refine_steep_stretches(&alpha, nodes, lo, step, &mut over_index, &mut overrides)?;
         // per interval and station: bounds of the interpolated cell's range over the interval.
         // The cell's q(x) is linear in its three values and the 4-point Lagrange weights sum
         // to 1, so at every x, with P the stencil nodes that get a positive weight somewhere
@@ -1030,6 +1157,7 @@ impl Model {
             over_index,
             overrides,
             n_breaks,
+            n_refined,
         };
         self.build_sub_table(&mut table)?;
         Ok(table)
@@ -1259,6 +1387,21 @@ impl Model {
     /// Speeds of the table nodes, m/s.
     pub fn table_speeds(&self) -> Vec<f64> {
         (0..self.table.nodes).map(|m| self.table.speed(m)).collect()
+    }
+
+    /// Per-station stall angles α_st(θ_j, U), rad, as the per-cycle path has them: the speed
+    /// table's interpolation (with its overrides). `None` without a speed table. For tests
+    /// against [`Self::stall_angles`].
+    pub fn table_stall_angles(&self, flow_speed: f64) -> Result<Option<Vec<f64>>, QueryError> {
+        check_query(flow_speed, 0.0)?;
+        let Some(p) = self.speed_point(flow_speed).table else {
+            return Ok(None);
+        };
+        Ok(Some(
+            (0..self.wing.stations.len())
+                .map(|j| self.table.cell(j, p.base, &p.w, p.i, p.tt).alpha_st)
+                .collect(),
+        ))
     }
 
     /// Per-station stall angles α_st(θ_j, U), rad, by a fresh separation search at every
@@ -1608,7 +1751,14 @@ impl Model {
     /// Number of breaks of per-station stall angles in speed located at build time, and of
     /// the (interval, station) pairs interpolated one-sidedly because of them.
     pub fn table_breaks(&self) -> (usize, usize) {
-        (self.table.n_breaks, self.table.overrides.len())
+        (self.table.n_breaks, self.table.overrides.len() - self.table.n_refined)
+    }
+
+    /// Number of (interval, station) pairs without a break whose cubic through the table
+    /// nodes missed α_st at the interval's middle by more than [`REFINE_TOL`], interpolated
+    /// through three more samples instead (diagnostics).
+    pub fn table_refined(&self) -> usize {
+        self.table.n_refined
     }
 
     /// Number of derived-angle sub-intervals interpolated piecewise across jumps of the
