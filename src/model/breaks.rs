@@ -94,11 +94,22 @@ impl Part {
     /// The branch through `points` (t, v) (absolute t in the caller's frame) at distance
     /// `dir · (t − t_ref)` from the break; points at τ ≤ 0 or repeated z are dropped.
     fn new(t_ref: f64, dir: f64, points: &[(f64, f64)]) -> Self {
-        let mut zv: Vec<(f64, f64, f64)> = points
+        let zv: Vec<(f64, f64, f64)> = points
             .iter()
             .filter(|p| dir * (p.0 - t_ref) > 0.0)
             .map(|&(t, v)| (z_of_distance(dir * (t - t_ref)), v, t))
             .collect();
+        Self::with_z(t_ref, dir, zv)
+    }
+
+    /// A part interpolated in t itself (z = t; `dir` 0 marks it): a smooth stretch with no
+    /// break near (see [`Override::refined`]).
+    fn in_t(points: &[(f64, f64)]) -> Self {
+        Self::with_z(0.0, 0.0, points.iter().map(|&(t, v)| (t, v, t)).collect())
+    }
+
+    /// The part through the points (z, v, t).
+    fn with_z(t_ref: f64, dir: f64, mut zv: Vec<(f64, f64, f64)>) -> Self {
         zv.sort_by(|a, b| a.0.total_cmp(&b.0));
         zv.dedup_by(|a, b| (a.0 - b.0).abs() <= 1e-9);
         let z: Vec<f64> = zv.iter().map(|p| p.0).collect();
@@ -129,6 +140,9 @@ impl Part {
     fn with(&self, extra: &[(f64, f64)]) -> Part {
         let mut pts: Vec<(f64, f64)> = self.t.iter().copied().zip(self.v.iter().copied()).collect();
         pts.extend_from_slice(extra);
+        if self.dir == 0.0 {
+            return Part::in_t(&pts);
+        }
         Part::new(self.t_ref, self.dir, &pts)
     }
 
@@ -172,7 +186,9 @@ impl Part {
     fn z_of(&self, t: f64) -> f64 {
         let tau = self.dir * (t - self.t_ref);
         let (z0, z1) = (self.z[0], self.z[self.z.len() - 1]);
-        if tau <= 0.0 {
+        if self.dir == 0.0 {
+            t.clamp(z0, z1)
+        } else if tau <= 0.0 {
             z0
         } else {
             z_of_distance(tau).clamp(z0, z1)
@@ -260,11 +276,6 @@ impl Override {
     }
 }
 
-/// How far left of its interval a refinement's part has its reference point (intervals):
-/// there z = [`z_of_distance`] is t itself to 2e-5 of its slope's change over the interval
-/// (τ ≥ 9), so the part is plain 4-point Lagrange in t over its points.
-const REFINED_REF: f64 = 10.0;
-
 impl Override {
     /// A station's α_st over one table interval where it has no break but the cubic through
     /// the four table nodes misses it (a steep smooth stretch: a thick small wing's root
@@ -274,7 +285,7 @@ impl Override {
     pub fn refined(points: &[(f64, f64)]) -> Override {
         Override {
             split: f64::INFINITY,
-            left: Part::new(-REFINED_REF, 1.0, points),
+            left: Part::in_t(points),
             right: Part::default(),
         }
     }
