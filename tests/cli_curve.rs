@@ -108,6 +108,8 @@ fn malformed_params_file_is_an_error() {
     let out = bin().args(["curve", "--params", f.to_str().unwrap()]).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("wing.semi_span"));
+    // kept when an assertion above fails, for a look
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -135,4 +137,5 @@ fn figures_writes_every_figure() {
             .unwrap()
     };
     assert!(first(1) > first(2) + 0.5, "full {} uniform {}", first(1), first(2));
+    std::fs::remove_dir_all(&dir).unwrap();
 }
