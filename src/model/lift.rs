@@ -340,9 +340,34 @@ pub fn candidate_value(stations: &[Station], cells: &[Cell], planform_area: f64,
             let x0 = breakpoint_value(cells, i0).clamp(0.0, TOP);
             let x1 = breakpoint_value(cells, i1).clamp(0.0, TOP);
             let (x0, x1) = if x0 <= x1 { (x0, x1) } else { (x1, x0) };
+            // On [x0, x1] a station whose cell range lies wholly above x1 is attached
+            // (Cell::fraction gives exactly f = 0, df = 0 there) and one wholly below x0 is
+            // stalled (f = 1, df = 0): their weights are summed once, and the ~64 evaluations
+            // of the piece (the interior maximum's bisection) sum only the cells in
+            // transition. The same sums as [`sums`] but for their order.
+            let (mut on, mut off) = (Weights::default(), Weights::default());
+            let mut active = Vec::new();
+            for (j, (st, e)) in stations.iter().zip(cells).enumerate() {
+                let (lo, hi) = e.range();
+                if lo > x1 {
+                    on.add(&st.on);
+                } else if hi < x0 {
+                    off.add(&st.off);
+                } else {
+                    active.push(j);
+                }
+            }
+            let on_piece = |a: f64| {
+                let mut acc = Accumulator::with_sums(a, on, off);
+                for &j in &active {
+                    acc.add(&stations[j], &cells[j]);
+                }
+                acc.finish(planform_area)
+            };
+            let cl = |a: f64| on_piece(a).lift_coefficient;
             let (c0, c1) = (cl(x0), cl(x1));
             let mut best = if c0 >= c1 { (x0, c0) } else { (x1, c1) };
-            let slope = |a: f64| sums(stations, cells, planform_area, a).lift_slope;
+            let slope = |a: f64| on_piece(a).lift_slope;
             if let Some(xv) = interior_max(x0, x1, slope) {
                 let cv = cl(xv);
                 if cv > best.1 {
@@ -483,6 +508,14 @@ fn sweep(
     // the running sum's rounding) the level is not checked: the same results, fewer sums
     let mut area_active = 0.0;
     let slack = 1e-12 * planform_area;
+    // Σ over the cells in transition of their attached and stalled lift weights, each
+    // floored at 0, kept for a bound: on a piece (x0, x] every such cell adds at most
+    // att⁺ x + st⁺ to C_L / scale (its (1 − f) att a + f st with 0 ≤ f ≤ 1 and 0 ≤ a ≤ x),
+    // so where that bound stays below the best point so far less NEAR_MAX the piece can
+    // hold neither the maximum nor a point of the near list (which keeps only points within
+    // NEAR_MAX of the final best), and its interior maximum and breakpoint value are not
+    // evaluated: the same results, fewer sums
+    let (mut att_active, mut st_active) = (0.0f64, 0.0f64);
     let stalled_fraction = |a: f64, area_st: f64, active: &[u32]| {
         let mut s = area_st;
         for &j in active {
@@ -523,8 +556,14 @@ fn sweep(
         if !with_max && found.iter().all(Option::is_some) {
             break;
         }
+        let hopeless = with_max && {
+            let x0 = prev.map_or(x, |(x0, _)| x0);
+            let bound = scale * ((a_att * x0).max(a_att * x) + p_st + att_active * x + st_active);
+            // the margin covers the running sums' rounding (1e-13 of C_L and less)
+            bound + 1e-9 < best.1 - NEAR_MAX
+        };
         // the smooth piece (prev, x) with the current cells in transition: interior maximum?
-        if let Some((x0, id0)) = prev.filter(|_| with_max) {
+        if let Some((x0, id0)) = prev.filter(|_| with_max && !hopeless) {
             if let Some(xv) = interior_max(x0, x, |a| slope(a, a_att, &active)) {
                 let cv = value(xv, a_att, p_st, &active);
                 let at = MaxAt::Vertex(id0, ev[i].id);
@@ -535,12 +574,12 @@ fn sweep(
             }
         }
         // the value at the breakpoint (C_L is continuous)
-        let cx = if with_max {
+        let cx = if with_max && !hopeless {
             value(x, a_att, p_st, &active)
         } else {
             f64::MIN
         };
-        if x > 0.0 && with_max {
+        if x > 0.0 && with_max && !hopeless {
             seen.push((cx, MaxAt::Breakpoint(ev[i].id)));
             if cx > best.1 {
                 best = (x, cx, MaxAt::Breakpoint(ev[i].id));
@@ -556,6 +595,8 @@ fn sweep(
                     slot[e.j as usize] = active.len() as u32;
                     active.push(e.j);
                     area_active += st.area;
+                    att_active += st.attached.max(0.0);
+                    st_active += st.stalled.max(0.0);
                 }
                 Kind::Leave => {
                     let s = slot[e.j as usize] as usize;
@@ -566,6 +607,8 @@ fn sweep(
                     p_st += st.stalled;
                     area_st += st.area;
                     area_active -= st.area;
+                    att_active -= st.attached.max(0.0);
+                    st_active -= st.stalled.max(0.0);
                 }
                 Kind::Kink => {}
                 Kind::Step => {
@@ -758,9 +801,33 @@ mod tests {
 
     #[test]
     fn sweep_summary_equals_brute_force() {
-        for (eta, k, u) in [(0.06, 36, 2.6), (0.1, 36, 0.7), (0.12, 8, 6.0), (0.0, 1, 2.6)] {
-            let mut p = ModelParams::default().with_bumps(eta, k);
+        // the last case: a rectangular wing with span tubercles (the hydrofoil of
+        // tests/model_cases.rs, 8 stations per bump wavelength), whose many near-equal
+        // maxima include interior ones (vertices)
+        let hydrofoil = |stations: usize| {
+            let mut p = ModelParams::default();
+            p.wing.planform = crate::model::Planform::Rectangular;
+            (p.wing.semi_span, p.wing.root_chord, p.wing.thickness_ratio) = (0.5, 0.07, 0.21);
+            p.bumps.spacing = crate::model::BumpSpacing::Span;
+            (p.bumps.wavelength, p.bumps.amplitude) = (0.035, 0.06);
+            p.numerics.stations = stations;
+            p
+        };
+        let mut vertices_seen = 0;
+        for (eta, k, u) in [
+            (0.06, 36, 2.6),
+            (0.1, 36, 0.7),
+            (0.12, 8, 6.0),
+            (0.0, 1, 2.6),
+            (-1.0f64, 0u32, 2.6),
+            (-1.0, 0, 0.5),
+            (-1.0, 0, 1.3),
+        ] {
+            let mut p = ModelParams::default().with_bumps(eta.max(0.0), k.max(1));
             p.numerics.stations = 240;
+            if eta < 0.0 {
+                p = hydrofoil(0);
+            }
             let m = Model::without_speed_table(&p, crate::model::Downwash::Full).unwrap();
             let e = cells_from(&m.stall_angles(u).unwrap());
             let (a, near) = summarize(m.stations(), &e, m.planform_area(), 0.01, 0.99);
@@ -787,6 +854,87 @@ mod tests {
             // the identity of the maximum gives back its place and value
             let (x, c) = candidate_value(m.stations(), &e, m.planform_area(), near[0]);
             assert!((x - a.alpha_clmax).abs() < 1e-9 && (c - a.cl_max).abs() < 1e-12);
+            // The near lists agree: the sweep leaves out the pieces its bound shows to lie
+            // more than NEAR_MAX below the best so far, so it must still list every point
+            // the brute force (which evaluates every piece) finds within NEAR_MAX, apart from
+            // points within 1e-10 of that edge (rounding of the two methods' sums).
+            let (_, near_b) = summarize_brute_force(m.stations(), &e, m.planform_area(), 0.01, 0.99);
+            // each candidate's place and value by full sums over every station (the reference
+            // for candidate_value, which sums only the cells in transition on a vertex's piece)
+            let reference = |e: &[Cell], at: MaxAt| -> (f64, f64) {
+                let full_cl = |x: f64| sums(m.stations(), e, m.planform_area(), x).lift_coefficient;
+                let full_slope = |x: f64| sums(m.stations(), e, m.planform_area(), x).lift_slope;
+                match at {
+                    MaxAt::Zero => (0.0, full_cl(0.0)),
+                    MaxAt::Breakpoint(id) => {
+                        let x = breakpoint_value(e, id).clamp(0.0, TOP);
+                        (x, full_cl(x))
+                    }
+                    MaxAt::Vertex(i0, i1) => {
+                        let (p, q) = (
+                            breakpoint_value(e, i0).clamp(0.0, TOP),
+                            breakpoint_value(e, i1).clamp(0.0, TOP),
+                        );
+                        let (x0, x1) = (p.min(q), p.max(q));
+                        let mut best = if full_cl(x0) >= full_cl(x1) {
+                            (x0, full_cl(x0))
+                        } else {
+                            (x1, full_cl(x1))
+                        };
+                        if let Some(xv) = interior_max(x0, x1, full_slope) {
+                            if full_cl(xv) > best.1 {
+                                best = (xv, full_cl(xv));
+                            }
+                        }
+                        best
+                    }
+                }
+            };
+            let clear = |at: &MaxAt| reference(&e, *at).1 >= a.cl_max - NEAR_MAX + 1e-10;
+            let points = |list: &[MaxAt]| -> Vec<(u64, u64)> {
+                list.iter()
+                    .filter(|at| clear(at))
+                    .map(|at| reference(&e, *at))
+                    .map(|(x, c)| (x.to_bits(), c.to_bits()))
+                    .collect()
+            };
+            let (mut pa, mut pb) = (points(&near), points(&near_b));
+            pa.sort_unstable();
+            pb.sort_unstable();
+            assert_eq!(pa, pb, "eta {eta}: the near lists differ");
+            let mut vertices = 0;
+            // at this speed, and (as the table follows a candidate from sub-node to sub-node)
+            // on the cells of speeds 3 % and 10 % away, where a vertex's two breakpoints need
+            // no longer be neighbours
+            let others: Vec<Vec<Cell>> = [1.03, 1.1]
+                .iter()
+                .map(|f| cells_from(&m.stall_angles(u * f).unwrap()))
+                .collect();
+            for &at in &near {
+                for cells in std::iter::once(&e).chain(&others) {
+                    let (x, c) = candidate_value(m.stations(), cells, m.planform_area(), at);
+                    let (xr, cr) = reference(cells, at);
+                    assert!(
+                        (x - xr).abs() < 1e-12 && (c - cr).abs() < 1e-13,
+                        "eta {eta}: {at:?}: ({x}, {c}) vs ({xr}, {cr})"
+                    );
+                }
+                vertices += matches!(at, MaxAt::Vertex(..)) as usize;
+            }
+            assert!(
+                eta == 0.0 || near.len() > 1,
+                "eta {eta}: a single candidate checks little"
+            );
+            eprintln!(
+                "eta {eta}: {} near candidates ({vertices} vertices), brute force {}",
+                near.len(),
+                near_b.len()
+            );
+            vertices_seen += vertices;
         }
+        assert!(
+            vertices_seen >= 2,
+            "only {vertices_seen} interior maxima among the candidates"
+        );
     }
 }
