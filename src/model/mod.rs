@@ -1115,10 +1115,12 @@ impl Model {
                 }
             }
         }
-        let mut bins = Vec::with_capacity((nodes - 1) * BINS);
-        let mut members = Vec::new();
-        for i in 0..nodes - 1 {
+        // the bins of each interval on all cores (each interval's bins and members are its
+        // own; concatenated in order, the member ranges shifted by what comes before)
+        let per_interval = par_map(nodes - 1, |i| {
             let bd = &bounds[i * n_st..(i + 1) * n_st];
+            let mut bins = Vec::with_capacity(BINS);
+            let mut members = Vec::new();
             for b in 0..BINS {
                 let (b0, b1) = (b as f64 * BIN_WIDTH, (b + 1) as f64 * BIN_WIDTH);
                 let mut bin = Bin {
@@ -1138,6 +1140,18 @@ impl Model {
                 bin.end = members.len() as u32;
                 bins.push(bin);
             }
+            (bins, members)
+        })?;
+        let mut bins = Vec::with_capacity((nodes - 1) * BINS);
+        let mut members = Vec::with_capacity(per_interval.iter().map(|(_, m)| m.len()).sum());
+        for (b, m) in per_interval {
+            let shift = members.len() as u32;
+            bins.extend(b.into_iter().map(|bin| Bin {
+                start: bin.start + shift,
+                end: bin.end + shift,
+                ..bin
+            }));
+            members.extend(m);
         }
         let mut table = SpeedTable {
             ln_lo: lo,
