@@ -382,23 +382,34 @@ fn a_steep_smooth_stall_angle_is_refined_between_the_table_nodes() {
         }
     }
     let alphas: Vec<f64> = (-50..=50).map(|i| (i as f64 * 0.6).to_radians()).collect();
-    let (mut cl, mut sf) = (0.0f64, 0.0f64);
+    let (mut cl, mut sf, mut cl_max) = (0.0f64, 0.0f64, (0.0f64, 0.0));
     for &u in &dense {
-        for p in &m.curve(u, &alphas).unwrap().points {
+        let c = m.curve(u, &alphas).unwrap();
+        for p in &c.points {
             let f = m.evaluate(u, p.alpha).unwrap();
             cl = cl.max((f.lift_coefficient - p.lift_coefficient).abs());
             sf = sf.max((f.stall_fraction - p.stall_fraction).abs());
         }
+        // C_L,max (published in lift_curve): where the maximum moves from one local maximum
+        // of C_L(alpha) to the other (0.5594 m/s) the derived-angle pieces missed it by
+        // 1.33e-4 until they were checked against the candidate maxima (levels.rs, step 3b)
+        let e = (m.evaluate(u, 0.0).unwrap().summary.cl_max - c.summary.cl_max).abs();
+        if e > cl_max.0 {
+            cl_max = (e, u);
+        }
     }
     eprintln!(
         "thick small wing, {} speeds in 0.3..0.7 m/s, {} refined station-intervals: worst |d alpha_st| = {:.2e} rad \
-         (station {} at {:.4} m/s), |dC_L| = {cl:.2e}, |d stall fraction| = {sf:.2e}",
+         (station {} at {:.4} m/s), |dC_L| = {cl:.2e}, |d stall fraction| = {sf:.2e}, |dC_L,max| = {:.2e} at {:.4} m/s",
         dense.len(),
         m.table_refined(),
         worst_st.0,
         worst_st.2,
-        worst_st.1
+        worst_st.1,
+        cl_max.0,
+        cl_max.1
     );
     assert!(worst_st.0 <= 5e-5, "a station's alpha_st off by {:.2e} rad", worst_st.0);
     assert!(cl <= 1e-4 && sf <= 1e-4, "C_L {cl:.2e} or stall fraction {sf:.2e} off");
+    assert!(cl_max.0 <= 1e-4, "C_L,max off by {:.2e} at {} m/s", cl_max.0, cl_max.1);
 }

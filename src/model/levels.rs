@@ -55,6 +55,10 @@ const NO_JUMP: f64 = 1e-12;
 /// rest left to the table's own error against the direct computation).
 pub const TOL_ANGLE: f64 = 1.75e-5;
 
+/// Target of the piecewise C_L,max across a switch of the maximum (step 3b of
+/// [`Levels::new`]): a tenth of the C_L tolerance.
+pub const TOL_CL: f64 = 1e-5;
+
 /// The smallest gap (sub-steps) the bisection splits: 2⁻⁸ of a sub-step, 5e-4 of a table
 /// interval (about eight times the located breaks' own uncertainty).
 pub const MIN_GAP: f64 = 1.0 / 256.0;
@@ -186,6 +190,11 @@ pub trait Source: Sync {
         let v = self.exact(x);
         [v[0], v[1]]
     }
+    /// C_L,max of the uniform grid's candidate maxima at `x` (the query's path outside the
+    /// pieces); NaN where there is none (then step 3b of [`Levels::new`] checks nothing).
+    fn candidates_cl_max(&self, _x: f64) -> f64 {
+        f64::NAN
+    }
 }
 
 /// Largest third difference of a level over a sub-stencil (rad) for which its uniform cubic
@@ -199,6 +208,58 @@ pub type Map = dyn Fn(usize, &(dyn Fn(usize) -> Values + Sync)) -> Result<Vec<Va
 
 /// Rounds of bisection: MIN_GAP from a whole sub-step.
 const ROUNDS: usize = 8;
+
+/// Bisection of `gaps` (sub-step positions between neighbouring knots): in each round a gap
+/// whose interpolant `misses` at either third gets a knot at its middle (the exact values)
+/// and its two halves go to the next round; a gap that passed is not checked again; at most
+/// [`ROUNDS`] rounds, down to [`MIN_GAP`].
+fn bisect<S: Source>(
+    knots: &mut Vec<Knot>,
+    mut gaps: Vec<(f64, f64)>,
+    src: &S,
+    map: &Map,
+    misses: &(dyn Fn(f64, &Values) -> bool + Sync),
+) -> Result<(), NumericalFailure> {
+    for _ in 0..ROUNDS {
+        // only gaps wide enough to split
+        gaps.retain(|g| g.1 - g.0 > 2.0 * MIN_GAP * (1.0 - 1e-9));
+        if gaps.is_empty() {
+            break;
+        }
+        let knots_now = &*knots;
+        let gaps_now = &gaps;
+        let err = map(2 * gaps.len(), &|q| {
+            let (a, b) = gaps_now[q / 2];
+            let x = a + (b - a) * (1 + q % 2) as f64 / 3.0;
+            let f = lagrange(&stencil(knots_now, x), x);
+            let mut flag = [0.0; N];
+            flag[0] = if misses(x, &f) { 1.0 } else { 0.0 };
+            flag
+        })?;
+        let failed: Vec<(f64, f64)> = gaps
+            .iter()
+            .enumerate()
+            .filter(|&(q, _)| err[2 * q][0] > 0.0 || err[2 * q + 1][0] > 0.0)
+            .map(|(_, &g)| g)
+            .collect();
+        if failed.is_empty() {
+            break;
+        }
+        let vals = map(failed.len(), &|q| src.exact(0.5 * (failed[q].0 + failed[q].1)))?;
+        knots.extend(failed.iter().zip(vals).map(|(&(a, b), v)| Knot {
+            x: 0.5 * (a + b),
+            split: f64::NAN,
+            left: v,
+            right: v,
+        }));
+        knots.sort_by(|a, b| a.x.total_cmp(&b.x));
+        gaps = failed
+            .iter()
+            .flat_map(|&(a, b)| [(a, 0.5 * (a + b)), (0.5 * (a + b), b)])
+            .collect();
+    }
+    Ok(())
+}
 
 impl Levels {
     /// The piecewise values on the sub-grid `sub` (values per sub-node) with the switches
@@ -254,53 +315,32 @@ impl Levels {
         knots.sort_by(|a, b| a.x.total_cmp(&b.x));
         // 3. bisection of the gaps inside flagged sub-intervals where the interpolant errs at
         //    the gap's thirds
-        let mut gaps: Vec<(f64, f64)> = knots
-            .windows(2)
-            .filter(|w| {
-                let k = (w[0].x + SAME).floor().max(0.0) as usize;
-                k < ns - 1 && flagged[k]
-            })
-            .map(|w| (w[0].x, w[1].x))
-            .collect();
-        for _ in 0..ROUNDS {
-            // only gaps wide enough to split; a gap that passed is not checked again
-            gaps.retain(|g| g.1 - g.0 > 2.0 * MIN_GAP * (1.0 - 1e-9));
-            if gaps.is_empty() {
-                break;
-            }
-            let knots_now = &knots;
-            let gaps_now = &gaps;
-            let err = map(2 * gaps.len(), &|q| {
-                let (a, b) = gaps_now[q / 2];
-                let x = a + (b - a) * (1 + q % 2) as f64 / 3.0;
-                let e = src.levels(x);
-                let f = lagrange(&stencil(knots_now, x), x);
-                let mut flag = [0.0; N];
-                flag[0] = if differ(&e, &f, TOL_ANGLE, 2) { 1.0 } else { 0.0 };
-                flag
-            })?;
-            let failed: Vec<(f64, f64)> = gaps
-                .iter()
-                .enumerate()
-                .filter(|&(q, _)| err[2 * q][0] > 0.0 || err[2 * q + 1][0] > 0.0)
-                .map(|(_, &g)| g)
-                .collect();
-            if failed.is_empty() {
-                break;
-            }
-            let vals = map(failed.len(), &|q| src.exact(0.5 * (failed[q].0 + failed[q].1)))?;
-            knots.extend(failed.iter().zip(vals).map(|(&(a, b), v)| Knot {
-                x: 0.5 * (a + b),
-                split: f64::NAN,
-                left: v,
-                right: v,
-            }));
-            knots.sort_by(|a, b| a.x.total_cmp(&b.x));
-            gaps = failed
-                .iter()
-                .flat_map(|&(a, b)| [(a, 0.5 * (a + b)), (0.5 * (a + b), b)])
-                .collect();
-        }
+        let in_flagged = |knots: &[Knot]| -> Vec<(f64, f64)> {
+            knots
+                .windows(2)
+                .filter(|w| {
+                    let k = (w[0].x + SAME).floor().max(0.0) as usize;
+                    k < ns - 1 && flagged[k]
+                })
+                .map(|w| (w[0].x, w[1].x))
+                .collect()
+        };
+        let gaps = in_flagged(&knots);
+        bisect(&mut knots, gaps, src, map, &|x, f| {
+            differ(&src.levels(x), f, TOL_ANGLE, 2)
+        })?;
+        // 3b. C_L,max where the maximum of C_L(α) moves from one local maximum to another: a
+        //     kink of C_L,max(U) that the levels need not show, so step 3 may leave a wide
+        //     gap across it (a thick small wing: 1.3e-4 off, 1/12 of a table interval past
+        //     a node). The uniform grid's candidate maxima follow such a switch (the largest
+        //     of their cubics), so where they and this interpolant disagree by more than
+        //     TOL_CL at a gap's thirds the exact value decides, and the gaps it misses by more
+        //     than TOL_CL are bisected as in step 3. Elsewhere the two agree and no exact
+        //     value is computed.
+        let gaps = in_flagged(&knots);
+        bisect(&mut knots, gaps, src, map, &|x, f| {
+            (f[2] - src.candidates_cl_max(x)).abs() > TOL_CL && (src.exact(x)[2] - f[2]).abs() > TOL_CL
+        })?;
         // 4. the segments of the flagged sub-intervals
         let mut segments = Vec::new();
         for (k, slot) in piece.iter_mut().enumerate() {
@@ -502,23 +542,83 @@ mod kink_tests {
 
     #[test]
     fn a_kink_away_from_the_switches_is_found_by_the_third_difference_and_bisected() {
-        let sub: Vec<Values> = (0..33).map(|s| Kink.exact(s as f64)).collect();
-        let serial = |n: usize, f: &(dyn Fn(usize) -> Values + Sync)| -> Result<Vec<Values>, NumericalFailure> {
-            Ok((0..n).map(f).collect())
-        };
-        let lv = Levels::new(&sub, &[], &Kink, &serial).unwrap();
+        let (lv, worst) = kink_worst(&Kink);
         // the cubic through a kink errs by about a quarter of the slope change times a
         // sub-step (2e-4 here); piecewise with bisection towards it within 2 TOL_ANGLE
         assert!(lv.piecewise().0 > 0 && lv.piecewise().0 <= 6, "{:?}", lv.piecewise());
-        let mut worst: f64 = 0.0;
+        assert!(worst[0] <= 2.0 * TOL_ANGLE, "worst {}", worst[0]);
+    }
+
+    /// The levels of `src` on 33 sub-nodes (no switches) and their worst error per value over
+    /// sub-intervals 14, 15 and 16 (those whose stencils hold [`Kink`]'s kink, all piecewise).
+    fn kink_worst<S: Source>(src: &S) -> (Levels, Values) {
+        let sub: Vec<Values> = (0..33).map(|s| src.exact(s as f64)).collect();
+        let serial = |n: usize, f: &(dyn Fn(usize) -> Values + Sync)| -> Result<Vec<Values>, NumericalFailure> {
+            Ok((0..n).map(f).collect())
+        };
+        let lv = Levels::new(&sub, &[], src, &serial).unwrap();
+        let mut worst = [0.0f64; N];
         for q in 0..=1000 {
-            // the sub-intervals whose stencils hold the kink: 14, 15, 16
             let x = 14.0 + 2.999 * q as f64 / 1000.0;
             let k = x.floor() as usize;
             let v = lv.eval(k, x - k as f64, x / SUB as f64 - (k / SUB) as f64);
             let v = v.expect("the kink's sub-intervals are piecewise");
-            worst = worst.max((v[0] - Kink.exact(x)[0]).abs());
+            for (w, (a, b)) in worst.iter_mut().zip(v.iter().zip(src.exact(x))) {
+                *w = w.max((a - b).abs());
+            }
         }
-        assert!(worst <= 2.0 * TOL_ANGLE, "worst {worst}");
+        (lv, worst)
+    }
+
+    /// The levels of [`Kink`] (so that sub-intervals 14–16 are piecewise) and C_L,max with a
+    /// kink of its own at 16.6, where the maximum moves from one local maximum of C_L(α)
+    /// to another: 0.9 + 1e-3 |x − 16.6|, the larger of two straight lines. `candidates`:
+    /// whether the uniform grid's candidate maxima are offered (they follow such a switch
+    /// exactly here: the larger of the two lines).
+    struct SwitchOfMax {
+        candidates: bool,
+    }
+
+    impl Source for SwitchOfMax {
+        fn exact(&self, x: f64) -> Values {
+            let v = Kink.exact(x);
+            [v[0], v[1], 0.9 + 1e-3 * (x - 16.6).abs()]
+        }
+        fn candidates_cl_max(&self, x: f64) -> f64 {
+            if self.candidates {
+                self.exact(x)[2]
+            } else {
+                f64::NAN
+            }
+        }
+    }
+
+    #[test]
+    fn a_switch_of_the_maximum_inside_a_piece_is_bisected_for_cl_max() {
+        // the levels alone bisect towards their kink at 15.4 and leave C_L,max's kink at
+        // 16.6 inside a gap of the piece, where the Lagrange interpolant misses it by about
+        // a quarter of the slope change times the gap (~1e-4); with the candidates' C_L,max
+        // offered, the gaps where it and the interpolant disagree are checked and bisected
+        // (step 3b) and C_L,max stays within 2 TOL_CL
+        let worst = |src: &SwitchOfMax| {
+            let (_, w) = kink_worst(src);
+            // the levels stay as good as without the C_L,max check
+            assert!(
+                w[0] <= 2.0 * TOL_ANGLE && w[1] <= 2.0 * TOL_ANGLE,
+                "levels off by {w:?}"
+            );
+            w[2]
+        };
+        let without = worst(&SwitchOfMax { candidates: false });
+        let with = worst(&SwitchOfMax { candidates: true });
+        eprintln!("C_L,max across a switch of the maximum: {without:.2e} without the check, {with:.2e} with it");
+        assert!(
+            without > 5.0 * TOL_CL,
+            "the levels' own bisection already resolves it: {without}"
+        );
+        assert!(
+            with <= 2.0 * TOL_CL,
+            "C_L,max off by {with} (without the check {without})"
+        );
     }
 }

@@ -718,6 +718,10 @@ impl levels::Source for LevelSource<'_> {
         let (onset, full) = lift::levels_of(&m.stations, &cells, m.area, p.onset_fraction, p.full_fraction);
         [onset, full]
     }
+
+    fn candidates_cl_max(&self, x: f64) -> f64 {
+        self.table.uniform_summary(x / SUB as f64).cl_max
+    }
 }
 
 impl Model {
