@@ -306,13 +306,27 @@ fn breakpoint_value(cells: &[Cell], id: u32) -> f64 {
 /// A maximum of the smooth piece of C_L strictly inside (x0, x1), from the sign change of
 /// its slope (bisection, 60 steps); `slope` is dC_L/d|α| on the piece.
 fn interior_max(x0: f64, x1: f64, slope: impl Fn(f64) -> f64) -> Option<f64> {
+    interior_max_with(x0, x1, slope(inner_right(x0, x1)), slope)
+}
+
+/// Where [`interior_max`] looks at the slope at the right end: just inside it (at an
+/// extremum breakpoint the slope is infinite).
+#[inline]
+fn inner_right(x0: f64, x1: f64) -> f64 {
+    x1 - 1e-9 * (x1 - x0)
+}
+
+/// [`interior_max`] with the slope at [`inner_right`] already made (`slope_right`).
+fn interior_max_with(x0: f64, x1: f64, slope_right: f64, slope: impl Fn(f64) -> f64) -> Option<f64> {
     let w = x1 - x0;
     if w <= 0.0 {
         return None;
     }
     // just inside the ends: at an extremum breakpoint the slope is infinite
-    let (mut lo, mut hi) = (x0 + 1e-9 * w, x1 - 1e-9 * w);
-    if !(slope(lo) > 0.0 && slope(hi) < 0.0) {
+    let (mut lo, mut hi) = (x0 + 1e-9 * w, inner_right(x0, x1));
+    // the right end first: on the rising side of C_L (most pieces the sweep does not skip)
+    // that alone settles it
+    if !(slope_right < 0.0 && slope(lo) > 0.0) {
         return None;
     }
     for _ in 0..60 {
@@ -478,7 +492,8 @@ fn sweep(
             });
         }
     }
-    ev.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.id.cmp(&b.id)));
+    // (x, id) is unique per event (ids are): the unstable sort gives the same order
+    ev.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.id.cmp(&b.id)));
     let scale = 2.0 / planform_area;
     let mut p_st = 0.0; // Σ stalled weights of the stalled cells
     let mut active: Vec<u32> = Vec::new();
@@ -500,6 +515,20 @@ fn sweep(
             d += (1.0 - f) * st.attached - df * (st.attached * a - st.stalled);
         }
         scale * d
+    };
+    // value(x, ..) and slope(r, ..) in one pass over the cells in transition (the same
+    // arithmetic for each: the same bits): at a breakpoint x, the value there and the slope
+    // just inside the right end r of the piece that ends there
+    let value_and_slope = |x: f64, r: f64, a_att: f64, p_st: f64, active: &[u32]| {
+        let (mut v, mut d) = (a_att * x + p_st, a_att);
+        for &j in active {
+            let (st, e) = (&stations[j as usize], &cells[j as usize]);
+            let f = e.fraction(x).0;
+            v += (1.0 - f) * st.attached * x + f * st.stalled;
+            let (f, df) = e.fraction(r);
+            d += (1.0 - f) * st.attached - df * (st.attached * r - st.stalled);
+        }
+        (scale * v, scale * d)
     };
     // stall fraction: Σ areas of the stalled cells plus the fractions of those in transition
     let mut area_st = 0.0;
@@ -562,9 +591,16 @@ fn sweep(
             // the margin covers the running sums' rounding (1e-13 of C_L and less)
             bound + 1e-9 < best.1 - NEAR_MAX
         };
+        // the value at the breakpoint (C_L is continuous) and the slope just inside the end of
+        // the piece before it
+        let (cx, slope_right) = match prev {
+            _ if !with_max || hopeless => (f64::MIN, f64::NAN),
+            Some((x0, _)) => value_and_slope(x, inner_right(x0, x), a_att, p_st, &active),
+            None => (value(x, a_att, p_st, &active), f64::NAN),
+        };
         // the smooth piece (prev, x) with the current cells in transition: interior maximum?
         if let Some((x0, id0)) = prev.filter(|_| with_max && !hopeless) {
-            if let Some(xv) = interior_max(x0, x, |a| slope(a, a_att, &active)) {
+            if let Some(xv) = interior_max_with(x0, x, slope_right, |a| slope(a, a_att, &active)) {
                 let cv = value(xv, a_att, p_st, &active);
                 let at = MaxAt::Vertex(id0, ev[i].id);
                 seen.push((cv, at));
@@ -573,12 +609,6 @@ fn sweep(
                 }
             }
         }
-        // the value at the breakpoint (C_L is continuous)
-        let cx = if with_max && !hopeless {
-            value(x, a_att, p_st, &active)
-        } else {
-            f64::MIN
-        };
         if x > 0.0 && with_max && !hopeless {
             seen.push((cx, MaxAt::Breakpoint(ev[i].id)));
             if cx > best.1 {
