@@ -121,8 +121,9 @@ impl Model {
     /// payload its length and CRC, and the table this model's wing; otherwise says why and
     /// leaves the model as it was.
     pub fn install_table_image(&mut self, bytes: &[u8], key: &[u8; 32]) -> Result<(), String> {
-        let table = decode(bytes, key)?;
+        let mut table = decode(bytes, key)?;
         table.check(self.wing.stations.len())?;
+        table.pack_candidates();
         self.table = table;
         Ok(())
     }

@@ -511,6 +511,14 @@ struct SpeedTable {
     sub_candidates: Vec<(f64, f64)>,
     sub_stencil_candidates: Vec<Vec<u32>>,
     n_candidates: usize,
+    /// The query's copy of the two fields above: each sub-stencil's candidates with their
+    /// four (α, C_L) values side by side (`packed[packed_start[sb]..packed_start[sb + 1]]`),
+    /// so that the query reads one short run of memory instead of one scattered row per
+    /// candidate. Derived ([`SpeedTable::pack_candidates`]), not stored in the cache file.
+    #[serde(skip)]
+    packed: Vec<PackedCandidate>,
+    #[serde(skip)]
+    packed_start: Vec<u32>,
     /// α_onset and α_full piecewise across the jumps of the per-cycle curve where a
     /// sub-interval's cubic stencil crosses one (levels.rs).
     levels: levels::Levels,
@@ -523,6 +531,15 @@ struct SpeedTable {
     n_breaks: usize,
     /// Number of the overrides that refine a steep smooth stretch (no break; diagnostics).
     n_refined: usize,
+}
+
+/// One candidate maximum of a sub-stencil as the query reads it: C_L and α at the stencil's
+/// four sub-nodes, and whether it is interpolated linearly ([`LINEAR`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct PackedCandidate {
+    cl: [f64; 4],
+    alpha: [f64; 4],
+    linear: bool,
 }
 
 /// Sub-intervals of the derived-angle grid per speed-table interval.
@@ -658,13 +675,13 @@ impl SpeedTable {
         let (sb, sw, lw) = self.sub_weights(x);
         let lv = &self.sub_levels[sb..sb + 4];
         let mut best = (0.0, f64::MIN);
-        for &entry in &self.sub_stencil_candidates[sb] {
-            let c = (entry & !LINEAR) as usize;
-            let w = if entry & LINEAR == 0 { &sw } else { &lw };
-            let v = &self.sub_candidates[c * self.sub_nodes + sb..c * self.sub_nodes + sb + 4];
-            let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
+        let run = &self.packed[self.packed_start[sb] as usize..self.packed_start[sb + 1] as usize];
+        for p in run {
+            let w = if p.linear { &lw } else { &sw };
+            let (v, a) = (&p.cl, &p.alpha);
+            let cl = w[0] * v[0] + w[1] * v[1] + w[2] * v[2] + w[3] * v[3];
             if cl > best.1 {
-                best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
+                best = (w[0] * a[0] + w[1] * a[1] + w[2] * a[2] + w[3] * a[3], cl);
             }
         }
         StallSummary {
@@ -673,6 +690,27 @@ impl SpeedTable {
             cl_max: best.1,
             alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
         }
+    }
+
+    /// Builds `packed` and `packed_start` from `sub_candidates` and `sub_stencil_candidates`
+    /// (after the build, and after a table is read from the cache).
+    fn pack_candidates(&mut self) {
+        let ns = self.sub_nodes;
+        self.packed.clear();
+        self.packed_start.clear();
+        for (sb, list) in self.sub_stencil_candidates.iter().enumerate() {
+            self.packed_start.push(self.packed.len() as u32);
+            for &entry in list {
+                let c = (entry & !LINEAR) as usize;
+                let v = &self.sub_candidates[c * ns + sb..c * ns + sb + 4];
+                self.packed.push(PackedCandidate {
+                    cl: [v[0].1, v[1].1, v[2].1, v[3].1],
+                    alpha: [v[0].0, v[1].0, v[2].0, v[3].0],
+                    linear: entry & LINEAR != 0,
+                });
+            }
+        }
+        self.packed_start.push(self.packed.len() as u32);
     }
 
     fn speed(&self, m: usize) -> f64 {
@@ -770,6 +808,8 @@ impl Model {
                 sub_candidates: Vec::new(),
                 sub_stencil_candidates: Vec::new(),
                 n_candidates: 0,
+                packed: Vec::new(),
+                packed_start: Vec::new(),
                 levels: levels::Levels::default(),
                 n_st: 0,
                 over_index: Vec::new(),
@@ -1170,6 +1210,8 @@ impl Model {
             sub_candidates: Vec::new(),
             sub_stencil_candidates: Vec::new(),
             n_candidates: 0,
+            packed: Vec::new(),
+            packed_start: Vec::new(),
             levels: levels::Levels::default(),
             n_st,
             over_index,
@@ -1272,6 +1314,7 @@ impl Model {
         t.sub_levels = sub_values.iter().map(|v| (v[0], v[1])).collect();
         t.sub_candidates = cand;
         t.n_candidates = maxima.len();
+        t.pack_candidates();
         // 3. the levels piecewise where a sub-stencil crosses a switch of an override (a
         //    located break in the interval it serves), with both sides of the switch (just
         //    left of `split` and at it) as knots (levels.rs)
