@@ -462,11 +462,20 @@ mod par_map_tests {
     }
 }
 
+/// ⌊x⌋ clamped into [lo, hi] with lo ≥ 0, by the truncating cast (one instruction where
+/// `floor` is a libm call on the baseline x86-64 target): it differs from ⌊x⌋ only for
+/// x < 0, which the clamp maps to `lo` either way (NaN to `lo` too, as `floor` would).
+#[inline(always)]
+fn floor_into(x: f64, lo: isize, hi: isize) -> usize {
+    debug_assert!(lo >= 0);
+    (x as isize).clamp(lo, hi) as usize
+}
+
 /// Stencil start and 4-point Lagrange weights at fractional node position `x` on a uniform
 /// grid of `nodes` nodes (the stencil is shifted inwards at the ends).
 #[inline]
 fn lagrange4(x: f64, nodes: usize) -> (usize, [f64; 4]) {
-    let i = (x.floor() as isize).clamp(0, nodes as isize - 2) as usize;
+    let i = floor_into(x, 0, nodes as isize - 2);
     let base = i.saturating_sub(1).min(nodes - 4);
     let t = x - base as f64;
     let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
@@ -542,6 +551,58 @@ struct PackedCandidate {
     linear: bool,
 }
 
+/// Which weights the query can give the four sub-nodes of sub-stencil `sb` (of `n`): for the
+/// cubic, the nodes of positive weight somewhere and the largest total negative weight
+/// (sampled at 65 points per sub-interval served, with a margin, as the station bounds); for
+/// linear interpolation the nodes it can use. Stencil `sb` serves the sub-interval `sb + 1`,
+/// the first one also sub-interval 0 and the last one also the last.
+fn stencil_reach(sb: usize, n: usize) -> ([bool; 4], f64, std::ops::RangeInclusive<usize>) {
+    let (from, to) = match (sb == 0, sb + 1 == n) {
+        (true, true) => (0.0, 3.0),
+        (true, false) => (0.0, 2.0),
+        (false, true) => (1.0, 3.0),
+        (false, false) => (1.0, 2.0),
+    };
+    let mut pos = [false; 4];
+    let mut neg = 0.0f64;
+    let steps = (65.0 * (to - from)) as usize;
+    for q in 0..=steps {
+        let t = from + (to - from) * q as f64 / steps as f64;
+        let w = [
+            -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0,
+            t * (t - 2.0) * (t - 3.0) / 2.0,
+            -t * (t - 1.0) * (t - 3.0) / 2.0,
+            t * (t - 1.0) * (t - 2.0) / 6.0,
+        ];
+        for (p, &x) in pos.iter_mut().zip(&w) {
+            *p |= x > 0.0;
+        }
+        neg = neg.max(-w.iter().filter(|&&x| x < 0.0).sum::<f64>());
+    }
+    (pos, neg * 1.02 + 1e-3, from as usize..=to as usize)
+}
+
+/// The range of a candidate's interpolated C_L over the positions its stencil serves
+/// (`reach` from [`stencil_reach`]): a convex combination of the nodes the linear weights
+/// use, or for the cubic [min_P − N (max − min_P), max_P + N (max_P − min)] with P the
+/// nodes of positive weight and N the largest total negative weight (as the station bounds).
+fn candidate_range(p: &PackedCandidate, reach: &([bool; 4], f64, std::ops::RangeInclusive<usize>)) -> (f64, f64) {
+    let (pos, neg, linear_nodes) = reach;
+    let v = &p.cl;
+    if p.linear {
+        return linear_nodes
+            .clone()
+            .fold((f64::MAX, f64::MIN), |(a, b), k| (a.min(v[k]), b.max(v[k])));
+    }
+    let (mn, mx) = v.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    let (mut mn_p, mut mx_p) = (f64::MAX, f64::MIN);
+    for k in (0..4).filter(|&k| pos[k]) {
+        mn_p = mn_p.min(v[k]);
+        mx_p = mx_p.max(v[k]);
+    }
+    (mn_p - neg * (mx - mn_p), mx_p + neg * (mx_p - mn))
+}
+
 /// Sub-intervals of the derived-angle grid per speed-table interval.
 const SUB: usize = 8;
 
@@ -608,7 +669,7 @@ impl SpeedTable {
     /// The table interval holding node position `x` and the position in it, 0…1.
     #[inline]
     fn interval(&self, x: f64) -> (usize, f64) {
-        let i = (x.floor() as isize).clamp(0, self.nodes as isize - 2) as usize;
+        let i = floor_into(x, 0, self.nodes as isize - 2);
         (i, x - i as f64)
     }
 
@@ -660,7 +721,7 @@ impl SpeedTable {
     fn sub_weights(&self, x: f64) -> (usize, [f64; 4], [f64; 4]) {
         let x = x * SUB as f64;
         let (base, w) = lagrange4(x, self.sub_nodes);
-        let i = (x.floor() as isize).clamp(base as isize, base as isize + 2) as usize;
+        let i = floor_into(x, base as isize, base as isize + 2);
         let frac = (x - i as f64).clamp(0.0, 1.0);
         let mut lin = [0.0; 4];
         lin[i - base] = 1.0 - frac;
@@ -693,22 +754,40 @@ impl SpeedTable {
     }
 
     /// Builds `packed` and `packed_start` from `sub_candidates` and `sub_stencil_candidates`
-    /// (after the build, and after a table is read from the cache).
+    /// (after the build, and after a table is read from the cache). A candidate whose C_L
+    /// cannot reach, anywhere the stencil serves, what another candidate of the stencil
+    /// surely reaches there is left out: the query would never pick it (the largest wins),
+    /// so the results are the same bits, from fewer candidates.
     fn pack_candidates(&mut self) {
         let ns = self.sub_nodes;
         self.packed.clear();
         self.packed_start.clear();
+        let n_st = self.sub_stencil_candidates.len();
         for (sb, list) in self.sub_stencil_candidates.iter().enumerate() {
             self.packed_start.push(self.packed.len() as u32);
-            for &entry in list {
-                let c = (entry & !LINEAR) as usize;
-                let v = &self.sub_candidates[c * ns + sb..c * ns + sb + 4];
-                self.packed.push(PackedCandidate {
-                    cl: [v[0].1, v[1].1, v[2].1, v[3].1],
-                    alpha: [v[0].0, v[1].0, v[2].0, v[3].0],
-                    linear: entry & LINEAR != 0,
-                });
-            }
+            let reach = stencil_reach(sb, n_st);
+            let packed: Vec<PackedCandidate> = list
+                .iter()
+                .map(|&entry| {
+                    let c = (entry & !LINEAR) as usize;
+                    let v = &self.sub_candidates[c * ns + sb..c * ns + sb + 4];
+                    PackedCandidate {
+                        cl: [v[0].1, v[1].1, v[2].1, v[3].1],
+                        alpha: [v[0].0, v[1].0, v[2].0, v[3].0],
+                        linear: entry & LINEAR != 0,
+                    }
+                })
+                .collect();
+            let ranges: Vec<(f64, f64)> = packed.iter().map(|p| candidate_range(p, &reach)).collect();
+            // 1e-9: far above the rounding of the four-term sums (C_L of order 1)
+            let surely = ranges.iter().map(|r| r.0).fold(f64::MIN, f64::max) - 1e-9;
+            self.packed.extend(
+                packed
+                    .iter()
+                    .zip(&ranges)
+                    .filter(|(_, r)| r.1 >= surely)
+                    .map(|(p, _)| *p),
+            );
         }
         self.packed_start.push(self.packed.len() as u32);
     }
@@ -1578,7 +1657,7 @@ impl Model {
         let (i, tt) = t.interval(x);
         // the sub-interval of x: piecewise where the uniform path is not good enough
         let xs = x * SUB as f64;
-        let k = (xs.floor() as isize).clamp(0, t.sub_nodes as isize - 2) as usize;
+        let k = floor_into(xs, 0, t.sub_nodes as isize - 2);
         let mut summary = t.uniform_summary(x);
         if let Some([onset, full, cl_max]) = t.levels.eval(k, xs - k as f64, tt) {
             (summary.alpha_onset, summary.alpha_full, summary.cl_max) = (onset, full, cl_max);
@@ -1847,6 +1926,85 @@ mod tests {
         let (i, tt) = t.interval(x);
         let cells: Vec<lift::Cell> = (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect();
         lift::sums(&m.wing.stations, &cells, m.wing.area, alpha)
+    }
+
+    #[test]
+    fn the_packed_candidates_pick_what_every_candidate_would() {
+        // the query reads each sub-stencil's candidates from a packed run that leaves out
+        // the ones its bounds show can never be the largest: the pick must be the one of
+        // every candidate of the stencil, bit for bit, at positions all along the grid (the
+        // end stencils, whose reach is wider, included), and some must have been left out
+        // (else this checks nothing)
+        // the rectangular tubercled hydrofoil of tests/model_cases.rs too: many near-equal
+        // maxima, so the closest calls
+        let mut hydrofoil = ModelParams::default();
+        hydrofoil.wing.planform = Planform::Rectangular;
+        (
+            hydrofoil.wing.semi_span,
+            hydrofoil.wing.root_chord,
+            hydrofoil.wing.thickness_ratio,
+        ) = (0.5, 0.07, 0.21);
+        hydrofoil.bumps.spacing = BumpSpacing::Span;
+        (hydrofoil.bumps.wavelength, hydrofoil.bumps.amplitude) = (0.035, 0.06);
+        for p in [
+            ModelParams::default(),
+            ModelParams::default().with_bumps(0.1, 36),
+            hydrofoil,
+        ] {
+            let m = Model::new(&p).unwrap();
+            let t = &m.table;
+            let all: usize = t.sub_stencil_candidates.iter().map(Vec::len).sum();
+            assert!(t.packed.len() < all, "no candidate left out ({all})");
+            let nx = (t.nodes - 1) * 97;
+            for q in 0..=nx {
+                let x = (t.nodes - 1) as f64 * q as f64 / nx as f64;
+                let (sb, sw, lw) = t.sub_weights(x);
+                let mut best = (0.0, f64::MIN);
+                for &entry in &t.sub_stencil_candidates[sb] {
+                    let c = (entry & !LINEAR) as usize;
+                    let w = if entry & LINEAR == 0 { &sw } else { &lw };
+                    let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
+                    let cl = w[0] * v[0].1 + w[1] * v[1].1 + w[2] * v[2].1 + w[3] * v[3].1;
+                    if cl > best.1 {
+                        best = (w[0] * v[0].0 + w[1] * v[1].0 + w[2] * v[2].0 + w[3] * v[3].0, cl);
+                    }
+                }
+                let s = t.uniform_summary(x);
+                assert!(
+                    s.alpha_clmax.to_bits() == best.0.to_bits() && s.cl_max.to_bits() == best.1.to_bits(),
+                    "x {x}: ({}, {}) vs every candidate's ({}, {})",
+                    s.alpha_clmax,
+                    s.cl_max,
+                    best.0,
+                    best.1
+                );
+            }
+            // the ranges themselves: every candidate's C_L as the query interpolates it, at
+            // 40 positions per sub-interval, lies inside its stencil's range for it
+            let n_sb = t.sub_stencil_candidates.len();
+            for q in 0..=(t.sub_nodes - 1) * 40 {
+                let x = q as f64 / (40 * SUB) as f64;
+                let (sb, sw, lw) = t.sub_weights(x);
+                let reach = stencil_reach(sb, n_sb);
+                for &entry in &t.sub_stencil_candidates[sb] {
+                    let c = (entry & !LINEAR) as usize;
+                    let v = &t.sub_candidates[c * t.sub_nodes + sb..c * t.sub_nodes + sb + 4];
+                    let p = PackedCandidate {
+                        cl: [v[0].1, v[1].1, v[2].1, v[3].1],
+                        alpha: [0.0; 4],
+                        linear: entry & LINEAR != 0,
+                    };
+                    let w = if p.linear { &lw } else { &sw };
+                    let cl = w[0] * p.cl[0] + w[1] * p.cl[1] + w[2] * p.cl[2] + w[3] * p.cl[3];
+                    let (lo, hi) = candidate_range(&p, &reach);
+                    assert!(
+                        lo - 1e-12 <= cl && cl <= hi + 1e-12,
+                        "x {x}, stencil {sb}: {cl} outside [{lo}, {hi}]"
+                    );
+                }
+            }
+            eprintln!("{} of {all} stencil candidates packed", t.packed.len());
+        }
     }
 
     #[test]
