@@ -72,6 +72,23 @@ impl Cell {
         [self.q(self.extremum_x()), self.q(-0.5), self.q(0.5)]
     }
 
+    /// Whether the cell is surely attached (0) or surely stalled (2) at |α| = `a`, from a
+    /// range of q that needs no division (q = a0 + b x + c x² on |x| ≤ ½ lies within
+    /// a0 ± |b|/2 plus c/4 on its side), widened by 1e-12 rad so that [`Cell::fraction`]
+    /// gives exactly f = 0 or 1 (and df = 0) there; 1 where it may be partly stalled.
+    #[inline(always)]
+    pub fn surely(&self, a: f64) -> u8 {
+        let (c, b, a0) = self.coefficients();
+        let half_b = 0.5 * b.abs();
+        if a < a0 - half_b + (0.25 * c).min(0.0) - 1e-12 {
+            0
+        } else if a > a0 + half_b + (0.25 * c).max(0.0) + 1e-12 {
+            2
+        } else {
+            1
+        }
+    }
+
     /// min and max of q over the cell: attached for |α| ≤ min, stalled for |α| ≥ max.
     #[inline]
     pub fn range(&self) -> (f64, f64) {
@@ -810,6 +827,61 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_surely_attached_or_stalled_cell_has_exactly_no_or_full_stall() {
+        // Cell::surely lets the query add a cell as attached or stalled without its root
+        // search: that must be what Cell::fraction says there, exactly (f = 0 or 1, df = 0),
+        // and it must never call a cell sure where part of it is stalled. Random cells
+        // (seeded xorshift: stall angles 0–0.5 rad, neighbours within ±0.2 rad, some flat,
+        // some with one neighbour equal) at angles all around them, the edges of the cheap
+        // range included.
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut sure, mut open) = (0usize, 0usize);
+        for n in 0..20_000 {
+            let a0 = 0.5 * rnd();
+            let mut e = Cell {
+                alpha_st: a0,
+                left: (a0 + 0.4 * (rnd() - 0.5)).max(0.0),
+                right: (a0 + 0.4 * (rnd() - 0.5)).max(0.0),
+            };
+            match n % 10 {
+                0 => (e.left, e.right) = (a0, a0),
+                1 => e.left = a0,
+                2 => e.right = 2.0 * a0 - e.left,
+                _ => {}
+            }
+            let (lo, hi) = e.range();
+            for a in [
+                lo - 1e-3,
+                lo - 1e-11,
+                lo,
+                0.5 * (lo + hi),
+                hi,
+                hi + 1e-11,
+                hi + 1e-3,
+                a0 + 0.3 * (rnd() - 0.5),
+            ] {
+                let (f, df) = e.fraction(a);
+                match e.surely(a) {
+                    0 => assert!(f == 0.0 && df == 0.0, "{e:?} at {a}: sure attached, f {f} df {df}"),
+                    2 => assert!(f == 1.0 && df == 0.0, "{e:?} at {a}: sure stalled, f {f} df {df}"),
+                    _ => {
+                        open += 1;
+                        continue;
+                    }
+                }
+                sure += 1;
+            }
+        }
+        assert!(sure > 10_000 && open > 10_000, "sure {sure}, open {open}");
     }
 
     #[test]

@@ -1715,7 +1715,12 @@ impl Model {
             }
             for (k, &m) in members.iter().enumerate() {
                 if kind[k] == PARTIAL {
-                    frac[k] = cell(m).fraction(a);
+                    let e = cell(m);
+                    match e.surely(a) {
+                        ATTACHED => kind[k] = ATTACHED,
+                        STALLED => kind[k] = STALLED,
+                        _ => frac[k] = e.fraction(a),
+                    }
                 }
             }
             for (k, &m) in members.iter().enumerate() {
