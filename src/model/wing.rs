@@ -404,16 +404,29 @@ pub fn build(p: &ModelParams, downwash: Downwash) -> Result<Stations, GeometryEr
         eta,
     };
     let n = p.effective_modes();
-    let b = solve_lifting_line(&geo, numbers, n)?;
     let g_smooth = 1.0 / (1.0 + numbers.sigma * (1.0 + numbers.t));
-    let b_smooth = if geo.planform == Planform::Elliptic {
+    let (b, b_smooth) = if geo.planform == Planform::Elliptic {
         let mut v = vec![0.0; n];
         v[0] = g_smooth;
-        v
+        (solve_lifting_line(&geo, numbers, n)?, v)
     } else if eta == 0.0 {
-        b.clone()
+        let b = solve_lifting_line(&geo, numbers, n)?;
+        (b.clone(), b)
     } else {
-        solve_lifting_line(&geo.smooth(), numbers, n)?
+        // the wing and its smooth version: two independent solves, side by side on the
+        // build's workers (each the same arithmetic wherever it runs: the same bits)
+        let smooth = geo.smooth();
+        let failed = |what: String| GeometryError::Numerical {
+            what: format!("solving the lifting line: {what}"),
+        };
+        let both = super::par_map_from(2, 2, |k| {
+            solve_lifting_line(if k == 0 { &geo } else { &smooth }, numbers, n)
+        })
+        .map_err(|e| failed(format!("{e:?}")))?;
+        let [b, b_smooth]: [Result<Vec<f64>, GeometryError>; 2] = both
+            .try_into()
+            .map_err(|_| failed("two solves, not two results".into()))?;
+        (b?, b_smooth?)
     };
     let area = geo.area();
     let attached_slope = 4.0 * PI * s * s * (1.0 - b[0]) / area;
