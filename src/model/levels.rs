@@ -28,10 +28,12 @@
 //! passes through the exact value. C_L,max is carried at the same knots (a third value: it
 //! jumps with the levels where a station's α_st breaks, and between its jumps it rises or
 //! falls with the branch: a sawtooth the candidates' cubic missed by up to 8e-4 at t/c 0.28);
-//! the pieces and the bisection are still decided by the levels alone (a C_L,max target
-//! there made the hydrofoil's build 1.6–1.8× slower: over its 2 s budget), so a switch that
-//! moves only C_L,max still makes a piece, a kink of C_L,max alone does not;
-//! α_CLmax keeps the candidate maxima of the uniform grid (mod.rs): it is an argmax, which
+//! the pieces and the bisection are decided by the levels (a C_L,max target for every gap
+//! made the hydrofoil's build 1.6–1.8× slower: over its 2 s budget), so a switch that
+//! moves only C_L,max still makes a piece, a kink of C_L,max alone does not; inside the
+//! pieces, where C_L,max has a kink because the maximum moves to another local maximum, it
+//! is bisected too, but only where it disagrees with the candidate maxima (step 3b of
+//! [`Levels::new`]: a few exact values a build); α_CLmax keeps the candidate maxima of the uniform grid (mod.rs): it is an argmax, which
 //! jumps between two maxima wherever their C_L cross, and pieces between knots would blend
 //! the two.
 
