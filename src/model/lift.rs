@@ -515,35 +515,39 @@ fn sweep(
     let mut p_st = 0.0; // Σ stalled weights of the stalled cells
     let mut active: Vec<u32> = Vec::new();
     let mut slot = vec![u32::MAX; cells.len()];
+    // one cell in transition's share of C_L / scale and of its slope at |α| = a
+    let value_of = |j: u32, a: f64| {
+        let (st, e) = (&stations[j as usize], &cells[j as usize]);
+        let f = e.fraction(a).0;
+        (1.0 - f) * st.attached * a + f * st.stalled
+    };
+    let slope_of = |j: u32, a: f64| {
+        let (st, e) = (&stations[j as usize], &cells[j as usize]);
+        let (f, df) = e.fraction(a);
+        (1.0 - f) * st.attached - df * (st.attached * a - st.stalled)
+    };
     let value = |a: f64, a_att: f64, p_st: f64, active: &[u32]| {
         let mut v = a_att * a + p_st;
         for &j in active {
-            let (st, e) = (&stations[j as usize], &cells[j as usize]);
-            let f = e.fraction(a).0;
-            v += (1.0 - f) * st.attached * a + f * st.stalled;
+            v += value_of(j, a);
         }
         scale * v
     };
     let slope = |a: f64, a_att: f64, active: &[u32]| {
         let mut d = a_att;
         for &j in active {
-            let (st, e) = (&stations[j as usize], &cells[j as usize]);
-            let (f, df) = e.fraction(a);
-            d += (1.0 - f) * st.attached - df * (st.attached * a - st.stalled);
+            d += slope_of(j, a);
         }
         scale * d
     };
     // value(x, ..) and slope(r, ..) in one pass over the cells in transition (the same
-    // arithmetic for each: the same bits): at a breakpoint x, the value there and the slope
-    // just inside the right end r of the piece that ends there
+    // terms in the same order: the same bits): at a breakpoint x, the value there and the
+    // slope just inside the right end r of the piece that ends there
     let value_and_slope = |x: f64, r: f64, a_att: f64, p_st: f64, active: &[u32]| {
         let (mut v, mut d) = (a_att * x + p_st, a_att);
         for &j in active {
-            let (st, e) = (&stations[j as usize], &cells[j as usize]);
-            let f = e.fraction(x).0;
-            v += (1.0 - f) * st.attached * x + f * st.stalled;
-            let (f, df) = e.fraction(r);
-            d += (1.0 - f) * st.attached - df * (st.attached * r - st.stalled);
+            v += value_of(j, x);
+            d += slope_of(j, r);
         }
         (scale * v, scale * d)
     };

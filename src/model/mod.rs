@@ -471,12 +471,18 @@ fn floor_into(x: f64, lo: isize, hi: isize) -> usize {
     (x as isize).clamp(lo, hi) as usize
 }
 
+/// The first node of the 4-point stencil serving interval `i` of a grid of `nodes` nodes
+/// (centred on it, shifted inwards at the ends).
+#[inline]
+fn stencil_base(i: usize, nodes: usize) -> usize {
+    i.saturating_sub(1).min(nodes - 4)
+}
+
 /// Stencil start and 4-point Lagrange weights at fractional node position `x` on a uniform
 /// grid of `nodes` nodes (the stencil is shifted inwards at the ends).
 #[inline]
 fn lagrange4(x: f64, nodes: usize) -> (usize, [f64; 4]) {
-    let i = floor_into(x, 0, nodes as isize - 2);
-    let base = i.saturating_sub(1).min(nodes - 4);
+    let base = stencil_base(floor_into(x, 0, nodes as isize - 2), nodes);
     let t = x - base as f64;
     let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
     let w1 = t * (t - 2.0) * (t - 3.0) / 2.0;
@@ -1004,7 +1010,6 @@ impl Model {
         if nodes < 5 {
             return Ok(0);
         }
-        let base_of = |i: usize| i.saturating_sub(1).min(nodes - 4);
         let never = stall::NEVER;
         let mut candidates: Vec<(usize, usize, f64)> = Vec::new();
         for j in 0..n_st {
@@ -1013,7 +1018,7 @@ impl Model {
                 if over_index[i * n_st + j] != u32::MAX {
                     continue;
                 }
-                let b = base_of(i);
+                let b = stencil_base(i, nodes);
                 // the states at 0 and NEVER are the breaks' business
                 if a[b..b + 4].iter().any(|&v| v <= 0.0 || v >= never) {
                     continue;
@@ -1079,7 +1084,7 @@ impl Model {
                 continue; // a break the nodes did not show: left to the cubic
             }
             refined += 1;
-            let b = base_of(i);
+            let b = stencil_base(i, nodes);
             let mut pts: Vec<(f64, f64)> = (0..4)
                 .map(|q| ((b + q) as f64 - i as f64, alpha[j * nodes + b + q]))
                 .collect();
@@ -1144,7 +1149,6 @@ impl Model {
         })?
         .into_iter()
         .collect::<Result<Vec<_>, SolverFailure>>()?;
-        let base_of = |i: usize| i.saturating_sub(1).min(nodes - 4);
         let n_breaks = located.len();
         let mut over_index = vec![u32::MAX; (nodes - 1) * n_st];
         let mut overrides = Vec::new();
@@ -1159,7 +1163,7 @@ impl Model {
                 }
                 let a = &alpha[j * nodes..(j + 1) * nodes];
                 for i in 0..nodes - 1 {
-                    if let Some(o) = breaks::override_for(a, brk, i, base_of(i)) {
+                    if let Some(o) = breaks::override_for(a, brk, i, stencil_base(i, nodes)) {
                         over_index[i * n_st + j] = overrides.len() as u32;
                         overrides.push(o);
                     }
@@ -1192,7 +1196,7 @@ impl Model {
         // per interval and station: whether it or a neighbour has an override (NEAR_BREAK)
         let mut near_break = Vec::with_capacity((nodes - 1) * n_st);
         for i in 0..nodes - 1 {
-            let base = base_of(i);
+            let base = stencil_base(i, nodes);
             let (pos, neg) = stencil_weights(i);
             for j in 0..n_st {
                 let (mut mn, mut mx, mut mn_p, mut mx_p) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
