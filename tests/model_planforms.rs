@@ -639,3 +639,40 @@ fn uniform_downwash_is_the_smooth_planforms_g() {
     // and the bumps do change the full g (the test would pass trivially otherwise)
     assert!(differs > 1e-3, "{differs}");
 }
+
+/// MODEL.md §6: α_onset is where the stall fraction *first* reaches 1 % as |α| grows from 0.
+/// Below about 0.25 m/s the hydrofoil's troughs are stalled already at α = 0 (their stall
+/// angle is 0), so the stall fraction at α = 0 exceeds 1 % and α_onset is 0: the onset
+/// margin is exactly −|α|, never below (it was −8e-3 rad at 0.1 m/s before, from a level
+/// found on a cell whose reconstructed stall angle dips below 0). The reference is the
+/// model's own stall fraction at the operating points (a different output from the
+/// derived angle), and at 0.3 m/s (onset above 0) the level's crossing there.
+#[test]
+fn onset_is_zero_where_the_wing_is_partly_stalled_at_zero_angle() {
+    let m = Model::new(&hydrofoil()).unwrap();
+    let sf = |u: f64, a: f64| m.evaluate_direct(u, a).unwrap().stall_fraction;
+    for u in [0.05, 0.1, 0.2] {
+        assert!(sf(u, 0.0) > 0.015, "{u} m/s: {} (the case checks nothing)", sf(u, 0.0));
+        for a in [0.0, 0.02, -0.05] {
+            let direct = m.evaluate_direct(u, a).unwrap();
+            assert_eq!(direct.summary.alpha_onset, 0.0, "{u} m/s");
+            assert_eq!(direct.onset_margin, -a.abs(), "{u} m/s, α {a}");
+            // the fast path: derived angles within 0.01° of the direct ones (issue 8)
+            let fast = m.evaluate(u, a).unwrap();
+            assert!(fast.summary.alpha_onset >= 0.0, "{u} m/s: {}", fast.summary.alpha_onset);
+            assert!(
+                (fast.onset_margin + a.abs()).abs() < 0.01f64.to_radians(),
+                "{u} m/s, α {a}: {}",
+                fast.onset_margin
+            );
+        }
+    }
+    // above the speed where α = 0 is clean, α_onset is where the stall fraction crosses 1 %
+    let u = 0.3;
+    assert_eq!(sf(u, 0.0), 0.0);
+    let onset = m.evaluate_direct(u, 0.0).unwrap().summary.alpha_onset;
+    assert!(
+        onset > 0.0 && sf(u, onset - 1e-9) < 0.01 && sf(u, onset + 1e-9) >= 0.01,
+        "{onset}"
+    );
+}

@@ -288,6 +288,9 @@ fn levels(stations: &[Station], cells: &[Cell], planform_area: f64, onset: f64, 
         if sf(TOP) < target {
             return TOP;
         }
+        if sf(0.0) >= target {
+            return 0.0;
+        }
         let (mut lo, mut hi) = (0.0, TOP);
         for _ in 0..64 {
             let mid = 0.5 * (lo + hi);
@@ -621,7 +624,10 @@ fn sweep(
         };
         // the smooth piece (prev, x) with the current cells in transition: interior maximum?
         if let Some((x0, id0)) = prev.filter(|_| with_max && !hopeless) {
-            if let Some(xv) = interior_max_with(x0, x, slope_right, |a| slope(a, a_att, &active)) {
+            // (a piece that starts below 0, on a wing partly stalled at α = 0, holds a
+            // maximum of C_L(|α|) only at |α| > 0)
+            let interior = interior_max_with(x0, x, slope_right, |a| slope(a, a_att, &active));
+            if let Some(xv) = interior.filter(|&xv| xv > 0.0) {
                 let cv = value(xv, a_att, p_st, &active);
                 let at = MaxAt::Vertex(id0, ev[i].id);
                 seen.push((cv, at));
@@ -679,7 +685,13 @@ fn sweep(
         }
         prev = Some((x, first_id));
     }
-    let (alpha_onset, alpha_full) = (found[0].unwrap_or(TOP), found[1].unwrap_or(TOP));
+    // a level reached at a breakpoint below 0 (a cell whose reconstructed stall angle dips
+    // below 0, on a wing partly stalled at α = 0 at low speed) is reached at |α| = 0
+    let at_or_above_zero = |v: f64| if v <= 0.0 { 0.0 } else { v };
+    let (alpha_onset, alpha_full) = (
+        found[0].map_or(TOP, at_or_above_zero),
+        found[1].map_or(TOP, at_or_above_zero),
+    );
     let near = near_list(seen, best);
     (
         StallSummary {
@@ -928,6 +940,10 @@ mod tests {
             (-1.0f64, 0u32, 2.6),
             (-1.0, 0, 0.5),
             (-1.0, 0, 1.3),
+            // partly stalled at α = 0 (stall fraction 2.4–2.8 %): α_onset is 0
+            (-1.0, 0, 0.05),
+            (-1.0, 0, 0.1),
+            (-1.0, 0, 0.2),
         ] {
             let mut p = ModelParams::default().with_bumps(eta.max(0.0), k.max(1));
             p.numerics.stations = 240;
