@@ -5,8 +5,10 @@
 //! each geometry is probed at many operating points. Case counts: `PROPTEST_CASES`
 //! (default 32 geometries here, so the file stays within the CI budget).
 //! Operating points: chord Reynolds numbers U c0/ν from 1e5 to 1e6 (the paper's regime).
-//! Below it (U c0/ν ≈ 2.6e4) the wing is stalled at α = 0, the derived angles come out
-//! negative and the fast path's α_onset is 0.35° from the direct one. The fast-path
+//! Below it (U c0/ν ≈ 2.6e4) the wing is partly stalled at α = 0; there the levels came out
+//! negative until 2026-12-24 (a level reached on a cell whose reconstructed stall angle dips
+//! below 0; now 0, the third property below) and the fast path's α_onset was 0.35° from the
+//! direct one. The fast-path
 //! property is asserted for t/c 0.10–0.22 and bump amplitude ≤ 0.12 (widened from 0.05 on
 //! 2026-12-15: 256 cases pass, on main 187dd2a as on branch fastpath); thicker, random search
 //! found the documented tolerance exceeded (α_onset by 0.0137° at t/c 0.264, 28 stations;
@@ -41,7 +43,9 @@
 //! - C_L odd in α (the wing is symmetric): C_L(−α) = −C_L(α);
 //! - the per-cycle fast path equals the direct computation within the documented
 //!   tolerance (1e-4 in C_L, C_L,max and stall fraction, 0.01° in α_onset and α_full; α_CLmax
-//!   to 0.01° or, at a near-tie of two maxima, where C_L is the maximum to 1e-4).
+//!   to 0.01° or, at a near-tie of two maxima, where C_L is the maximum to 1e-4);
+//! - down to chord Reynolds 1e4, fast and direct: no derived angle below 0, α_onset ≤
+//!   α_full, and α_onset = 0 where the stall fraction at α = 0 is 1 % or more.
 
 use flipper_lift::model::{Model, ModelParams};
 use flipper_lift::params::{Config, ParamValue};
@@ -186,6 +190,37 @@ proptest! {
             }
             prop_assert!((f.summary.cl_max - d.summary.cl_max).abs() <= 1e-4,
                 "cl_max fast {} direct {} at U {u}", f.summary.cl_max, d.summary.cl_max);
+        }
+    }
+
+    /// MODEL.md §6: α_onset and α_full are where the stall fraction *first* reaches 1 % and
+    /// 99 % as |α| grows from 0, and α_CLmax is an |α|: none is ever negative, and α_onset ≤
+    /// α_full (the stall fraction does not fall). Down to chord Reynolds 1e4, where the wing
+    /// is partly stalled at α = 0: where the direct stall fraction at α = 0 is already 1 %
+    /// or more, the direct α_onset is exactly 0 (the reference: the model's stall fraction
+    /// at α = 0, another output), and the fast one too to the documented 0.01°. Until
+    /// 2026-12-24 the sweep returned levels reached on cells whose reconstructed stall
+    /// angle dips below 0 (down to −1.5° here).
+    #[test]
+    fn derived_angles_are_never_negative_even_where_stalled_at_zero_angle(
+        g in geometry(),
+        res in prop::collection::vec(1e4f64..1e6, 4),
+    ) {
+        let m = build(&g)?;
+        for u in speeds(&m, &res) {
+            let f = m.evaluate(u, 0.0).map_err(|e| TestCaseError::fail(format!("{e}")))?;
+            let d = m.evaluate_direct(u, 0.0).map_err(|e| TestCaseError::fail(format!("{e}")))?;
+            for (label, s) in [("fast", f.summary), ("direct", d.summary)] {
+                prop_assert!(
+                    s.alpha_onset >= 0.0 && s.alpha_full >= s.alpha_onset && s.alpha_clmax >= 0.0,
+                    "{label} at U {u}: {s:?}"
+                );
+            }
+            if d.stall_fraction >= 0.01 {
+                prop_assert_eq!(d.summary.alpha_onset, 0.0, "U {}: stall fraction {}", u, d.stall_fraction);
+                prop_assert!(f.summary.alpha_onset <= 0.01f64.to_radians(),
+                    "fast alpha_onset {} at U {u}, stall fraction {} at 0", f.summary.alpha_onset, d.stall_fraction);
+            }
         }
     }
 }

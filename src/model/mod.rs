@@ -1666,6 +1666,11 @@ impl Model {
         if let Some([onset, full, cl_max]) = t.levels.eval(k, xs - k as f64, tt) {
             (summary.alpha_onset, summary.alpha_full, summary.cl_max) = (onset, full, cl_max);
         }
+        // the derived angles are |α|s: where the interpolation between a knot at 0 (a wing
+        // partly stalled at α = 0) and its neighbours undershoots, 0
+        summary.alpha_onset = summary.alpha_onset.max(0.0);
+        summary.alpha_full = summary.alpha_full.max(0.0);
+        summary.alpha_clmax = summary.alpha_clmax.max(0.0);
         SpeedPoint {
             flow_speed,
             flags,
