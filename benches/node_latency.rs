@@ -10,7 +10,8 @@
 //! Build first outside the namespace (`cargo bench --no-run`). `-- --quick` (or
 //! NODE_LATENCY_QUICK=1) shortens every phase (the 60 s 1 kHz load run becomes 5 s).
 //! The latency part alternates relay and node ALTERNATIONS (5) times and states the
-//! relay-to-relay spread beside the node/relay ratios of the runs' medians.
+//! relay-to-relay spread beside the node/relay ratios of the runs' medians (the target), and
+//! the ratio pair by pair (each relay run and the node run after it) with its median.
 //!
 //! Two more modes (issue 9), each instead of the above:
 //! - `-- --rebuild [--nice 10,19,idle] [--workers 1,2]`: prediction latency at rest, then while an rclpy peer
@@ -560,6 +561,14 @@ fn main() {
         median(&np99) / median(&rp99),
         node_rss.0 as f64 / 1024.0,
         node_rss.1 as f64 / 1024.0
+    );
+    // the same comparison pair by pair (each relay run next to the node run after it, so a
+    // drift of the machine between pairs cancels): beside the headline, not instead of it
+    let pairs: Vec<f64> = np50.iter().zip(&rp50).map(|(n, r)| n / r).collect();
+    println!(
+        "pair by pair, node p50 / relay p50: {} (median {:.3})",
+        pairs.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
+        median(&pairs)
     );
 
     // 2. load: 1 kHz reliable for load_secs, no prediction may be lost
