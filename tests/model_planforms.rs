@@ -676,3 +676,43 @@ fn onset_is_zero_where_the_wing_is_partly_stalled_at_zero_angle() {
         "{onset}"
     );
 }
+
+/// MODEL.md §6: a stalled section carries ½ρU²·c·C_l,post·sign(α), and sign(0) = 0: at α = 0
+/// the symmetric wing has no lift even where it is partly stalled (the hydrofoil at 0.1 m/s,
+/// 2.7 % stalled at α = 0), as C_L odd in α demands (C_L(−0) = −C_L(0)). It was +0.0165
+/// there (sign(0) taken as +1). Just off 0 the stalled share's lift is there, with the sign
+/// of α (the reference: C_L(±1e-9) = ±C_L, and C_L(1e-9) ≥ the stall fraction's share of
+/// C_l,post would not be a closed form, so only its sign and oddness are asserted).
+#[test]
+fn a_partly_stalled_wing_has_no_lift_at_zero_angle() {
+    let m = Model::new(&hydrofoil()).unwrap();
+    let u = 0.1;
+    for (label, p) in [
+        ("direct", m.evaluate_direct(u, 0.0).unwrap()),
+        ("fast", m.evaluate(u, 0.0).unwrap()),
+        ("direct at -0", m.evaluate_direct(u, -0.0).unwrap()),
+    ] {
+        assert!(
+            p.stall_fraction > 0.02,
+            "{label}: the case checks nothing ({})",
+            p.stall_fraction
+        );
+        assert_eq!(p.lift_coefficient, 0.0, "{label}");
+        assert_eq!(p.lift, 0.0, "{label}");
+        assert_eq!(p.root_bending_moment, 0.0, "{label}");
+        assert!(
+            p.lift_coefficient.is_finite() && p.span_center_of_pressure.is_finite(),
+            "{label}"
+        );
+    }
+    // the spanwise picture at α = 0: no station lifts
+    for s in m.span(u, 0.0).unwrap() {
+        assert_eq!(s.lift_per_span, 0.0, "y {}", s.y);
+    }
+    let (plus, minus) = (
+        m.evaluate_direct(u, 1e-9).unwrap(),
+        m.evaluate_direct(u, -1e-9).unwrap(),
+    );
+    assert!(plus.lift_coefficient > 0.01, "{}", plus.lift_coefficient);
+    assert_eq!(minus.lift_coefficient, -plus.lift_coefficient);
+}

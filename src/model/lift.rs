@@ -215,7 +215,15 @@ impl Accumulator {
     pub fn with_sums(alpha: f64, on: Weights, off: Weights) -> Self {
         Accumulator {
             a: alpha.abs(),
-            sgn: if alpha < 0.0 { -1.0 } else { 1.0 },
+            // sign(α) of MODEL.md §6, with sign(0) = 0: a stalled section of the symmetric
+            // foil at α = 0 carries no lift (the wing's C_L is odd in α, also at 0)
+            sgn: if alpha < 0.0 {
+                -1.0
+            } else if alpha > 0.0 {
+                1.0
+            } else {
+                0.0
+            },
             on,
             off,
             slope: on.lift,
