@@ -930,15 +930,6 @@ mod tests {
         // the last case: a rectangular wing with span tubercles (the hydrofoil of
         // tests/model_cases.rs, 8 stations per bump wavelength), whose many near-equal
         // maxima include interior ones (vertices)
-        let hydrofoil = |stations: usize| {
-            let mut p = ModelParams::default();
-            p.wing.planform = crate::model::Planform::Rectangular;
-            (p.wing.semi_span, p.wing.root_chord, p.wing.thickness_ratio) = (0.5, 0.07, 0.21);
-            p.bumps.spacing = crate::model::BumpSpacing::Span;
-            (p.bumps.wavelength, p.bumps.amplitude) = (0.035, 0.06);
-            p.numerics.stations = stations;
-            p
-        };
         let mut vertices_seen = 0;
         for (eta, k, u) in [
             (0.06, 36, 2.6),
@@ -956,7 +947,7 @@ mod tests {
             let mut p = ModelParams::default().with_bumps(eta.max(0.0), k.max(1));
             p.numerics.stations = 240;
             if eta < 0.0 {
-                p = hydrofoil(0);
+                p = crate::model::tests::hydrofoil();
             }
             let m = Model::without_speed_table(&p, crate::model::Downwash::Full).unwrap();
             let e = cells_from(&m.stall_angles(u).unwrap());

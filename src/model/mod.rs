@@ -483,12 +483,33 @@ fn stencil_base(i: usize, nodes: usize) -> usize {
 #[inline]
 fn lagrange4(x: f64, nodes: usize) -> (usize, [f64; 4]) {
     let base = stencil_base(floor_into(x, 0, nodes as isize - 2), nodes);
-    let t = x - base as f64;
+    (base, lagrange4_weights(x - base as f64))
+}
+
+/// The 4-point Lagrange weights at position `t` of a stencil whose nodes sit at 0, 1, 2, 3.
+#[inline(always)]
+fn lagrange4_weights(t: f64) -> [f64; 4] {
     let w0 = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0;
     let w1 = t * (t - 2.0) * (t - 3.0) / 2.0;
     let w2 = -t * (t - 1.0) * (t - 3.0) / 2.0;
     let w3 = t * (t - 1.0) * (t - 2.0) / 6.0;
-    (base, [w0, w1, w2, w3])
+    [w0, w1, w2, w3]
+}
+
+/// Over the weight sets `ws` of a stencil's positions: which nodes get a positive weight
+/// somewhere, and the largest total negative weight, widened (× 1.02 + 1e-3) for the
+/// positions between the samples. What bounds an interpolated value through the nodes'
+/// values (the station bounds and the packed candidates' ranges).
+fn sign_reach(ws: impl Iterator<Item = [f64; 4]>) -> ([bool; 4], f64) {
+    let mut pos = [false; 4];
+    let mut neg = 0.0f64;
+    for w in ws {
+        for (p, &x) in pos.iter_mut().zip(&w) {
+            *p |= x > 0.0;
+        }
+        neg = neg.max(-w.iter().filter(|&&x| x < 0.0).sum::<f64>());
+    }
+    (pos, neg * 1.02 + 1e-3)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -569,23 +590,9 @@ fn stencil_reach(sb: usize, n: usize) -> ([bool; 4], f64, std::ops::RangeInclusi
         (false, true) => (1.0, 3.0),
         (false, false) => (1.0, 2.0),
     };
-    let mut pos = [false; 4];
-    let mut neg = 0.0f64;
     let steps = (65.0 * (to - from)) as usize;
-    for q in 0..=steps {
-        let t = from + (to - from) * q as f64 / steps as f64;
-        let w = [
-            -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0,
-            t * (t - 2.0) * (t - 3.0) / 2.0,
-            -t * (t - 1.0) * (t - 3.0) / 2.0,
-            t * (t - 1.0) * (t - 2.0) / 6.0,
-        ];
-        for (p, &x) in pos.iter_mut().zip(&w) {
-            *p |= x > 0.0;
-        }
-        neg = neg.max(-w.iter().filter(|&&x| x < 0.0).sum::<f64>());
-    }
-    (pos, neg * 1.02 + 1e-3, from as usize..=to as usize)
+    let (pos, neg) = sign_reach((0..=steps).map(|q| lagrange4_weights(from + (to - from) * q as f64 / steps as f64)));
+    (pos, neg, from as usize..=to as usize)
 }
 
 /// The range of a candidate's interpolated C_L over the positions its stencil serves
@@ -1180,18 +1187,7 @@ impl Model {
         // intervals). Where the interpolated values can be clamped at 0 (below) or a station
         // has an override, q is bounded through the box of its three values instead: its
         // weights at |x| ≤ ½ have negative parts ≤ 1/8.
-        let stencil_weights = |i: usize| -> ([bool; 4], f64) {
-            let mut pos = [false; 4];
-            let mut neg = 0.0f64;
-            for k in 0..=64 {
-                let (_, w) = lagrange4(i as f64 + k as f64 / 64.0, nodes);
-                for (p, &x) in pos.iter_mut().zip(&w) {
-                    *p |= x > 0.0;
-                }
-                neg = neg.max(-w.iter().filter(|&&x| x < 0.0).sum::<f64>());
-            }
-            (pos, neg * 1.02 + 1e-3)
-        };
+        let stencil_weights = |i: usize| sign_reach((0..=64).map(|k| lagrange4(i as f64 + k as f64 / 64.0, nodes).1));
         let mut bounds = Vec::with_capacity((nodes - 1) * n_st);
         // per interval and station: whether it or a neighbour has an override (NEAR_BREAK)
         let mut near_break = Vec::with_capacity((nodes - 1) * n_st);
@@ -1928,8 +1924,20 @@ impl Model {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// The rectangular tubercled hydrofoil of tests/model_cases.rs (the integration tests'
+    /// copy, which the unit tests cannot reach): c0 = 70 mm, s = 0.5 m, t/c 0.21, span
+    /// bumps λ_b = 35 mm, η = 0.06, free mount.
+    pub(crate) fn hydrofoil() -> ModelParams {
+        let mut p = ModelParams::default();
+        p.wing.planform = Planform::Rectangular;
+        (p.wing.semi_span, p.wing.root_chord, p.wing.thickness_ratio) = (0.5, 0.07, 0.21);
+        p.bumps.spacing = BumpSpacing::Span;
+        (p.bumps.wavelength, p.bumps.amplitude) = (0.035, 0.06);
+        p
+    }
 
     /// The per-cycle sums without the bins and bounds: every station through its
     /// interpolated cell.
@@ -1951,19 +1959,10 @@ mod tests {
         // (else this checks nothing)
         // the rectangular tubercled hydrofoil of tests/model_cases.rs too: many near-equal
         // maxima, so the closest calls
-        let mut hydrofoil = ModelParams::default();
-        hydrofoil.wing.planform = Planform::Rectangular;
-        (
-            hydrofoil.wing.semi_span,
-            hydrofoil.wing.root_chord,
-            hydrofoil.wing.thickness_ratio,
-        ) = (0.5, 0.07, 0.21);
-        hydrofoil.bumps.spacing = BumpSpacing::Span;
-        (hydrofoil.bumps.wavelength, hydrofoil.bumps.amplitude) = (0.035, 0.06);
         for p in [
             ModelParams::default(),
             ModelParams::default().with_bumps(0.1, 36),
-            hydrofoil,
+            hydrofoil(),
         ] {
             let m = Model::new(&p).unwrap();
             let t = &m.table;
