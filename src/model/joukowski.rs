@@ -39,6 +39,41 @@ pub struct SurfacePoint {
     pub q: f64,
 }
 
+/// One top-surface point's geometry ([`Section::fixed_point`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedPoint {
+    /// φ of the point.
+    pub phi: f64,
+    a: f64,
+    r2: f64,
+    p2: f64,
+    dr2: f64,
+    dp2: f64,
+    /// x/c of the point.
+    pub x: f64,
+    dxh: f64,
+}
+
+impl FixedPoint {
+    /// [`Section::surface`] at this point for a stream at angle α_e.
+    #[inline]
+    pub fn surface(&self, alpha_e: f64) -> SurfacePoint {
+        let (a, r2, p2) = (self.a, self.r2, self.p2);
+        let half = 0.5 * self.phi - alpha_e;
+        let (hs, hc) = half.sin_cos();
+        let q = 4.0 * hc * hc * r2 * r2 / (a * a * p2);
+        // d ln q / dφ = −tan(φ/2 − α) + 2 r2'/r2 − p2'/p2, written without the tan pole:
+        // q' = q (2 r2'/r2 − p2'/p2) − 4 hs hc r2²/(a² p2)
+        let dq = q * (2.0 * self.dr2 / r2 - self.dp2 / p2) - 4.0 * hs * hc * r2 * r2 / (a * a * p2);
+        SurfacePoint {
+            x: self.x,
+            cp: 1.0 - q,
+            dcp_dx: -dq / self.dxh,
+            q,
+        }
+    }
+}
+
 impl Section {
     /// The profile with circle offset ε > 0.
     pub fn new(eps: f64) -> Self {
@@ -142,31 +177,48 @@ impl Section {
     /// Everything the separation criterion needs at φ, with analytic derivatives.
     #[inline]
     pub fn surface(&self, phi: f64, alpha_e: f64) -> SurfacePoint {
+        self.fixed_point(phi).surface(alpha_e)
+    }
+
+    /// The α_e-independent part of [`Section::surface`] at φ, for evaluating the flow at one
+    /// point for many α_e (the threshold-point search of the stall angle).
+    #[inline]
+    pub fn fixed_point(&self, phi: f64) -> FixedPoint {
         let (s, c) = phi.sin_cos();
         let a = self.a;
         let re = a * c - self.eps;
         let im = a * s;
         let r2 = re * re + im * im;
         let p2 = (re + 1.0) * (re + 1.0) + im * im;
-        let half = 0.5 * phi - alpha_e;
-        let (hs, hc) = half.sin_cos();
-        let q = 4.0 * hc * hc * r2 * r2 / (a * a * p2);
         let dr2 = 2.0 * a * self.eps * s;
         let dp2 = -2.0 * (1.0 - self.eps) * a * s;
-        // d ln q / dφ = −tan(φ/2 − α) + 2 r2'/r2 − p2'/p2, written without the tan pole:
-        // q' = q (2 r2'/r2 − p2'/p2) − 4 hs hc r2²/(a² p2)
-        let dq = q * (2.0 * dr2 / r2 - dp2 / p2) - 4.0 * hs * hc * r2 * r2 / (a * a * p2);
         // x = Re ζ (1 + 1/r2)
         let x = re * (1.0 + 1.0 / r2);
         let dx = -a * s * (1.0 + 1.0 / r2) - re * dr2 / (r2 * r2);
-        let xh = (x - self.x_le) / self.chord;
-        let dxh = dx / self.chord;
-        SurfacePoint {
-            x: xh,
-            cp: 1.0 - q,
-            dcp_dx: -dq / dxh,
-            q,
+        FixedPoint {
+            phi,
+            a,
+            r2,
+            p2,
+            dr2,
+            dp2,
+            x: (x - self.x_le) / self.chord,
+            dxh: dx / self.chord,
         }
+    }
+
+    /// φ ∈ (0, π) of the top-surface point at x/c = `x_hat` (x/c falls monotonically from the
+    /// trailing edge, φ = 0, to the leading edge, φ = π), to 1e-15 in φ by Brent's method on
+    /// the exact x(φ); `None` outside the open interval (0, 1) or if the search fails.
+    pub fn phi_at_x(&self, x_hat: f64) -> Option<f64> {
+        if !(x_hat > 0.0 && x_hat < 1.0) {
+            return None;
+        }
+        let f = |phi: f64| self.point(phi).0 - x_hat;
+        let (lo, hi) = (0.0, std::f64::consts::PI);
+        super::roots::brent(f, lo, hi, f(lo), f(hi), 1e-15, 200)
+            .ok()
+            .map(|r| r.x)
     }
 
     /// φ of the suction peak (the maximum of u on the top surface) for α_e ≥ 0: a coarse

@@ -970,16 +970,62 @@ impl Model {
 
     /// Per-station stall angles at speed `u` (a fresh separation search at every station).
     /// Every search starts its bracket at α_e,cal, in the table as in the direct path, so
-    /// that where x_s/c is not monotone in α_e both find the same root.
+    /// that where x_s/c is not monotone in α_e both find the same root. Where the bracket
+    /// holds several roots (next to a break in speed, where a station's α_st jumps between
+    /// branches) the separation search and the threshold point's can still pick different
+    /// ones: so the breaks are located, and the samples next to them taken, with this search,
+    /// and only the table's nodes and its other refinement samples come from the threshold
+    /// point (session 14; on the hydrofoil the two jumped 1.8e-4 of a table interval apart at
+    /// one break, where the breaks' own location is good to 1.5e-8).
     fn stall_angles_at(&self, u: f64) -> Result<Vec<f64>, NumericalFailure> {
         self.map_stations(|j, st| self.station_stall_angle(j, st, u))
     }
 
+    /// [`Model::stall_angles_at`] for the speed table's build: the same roots, found at the
+    /// threshold point ([`stall::stall_angle_at_threshold_point`]).
+    fn table_stall_angles_at(&self, u: f64) -> Result<Vec<f64>, NumericalFailure> {
+        // x_crit depends on the station only through its smooth chord: where all share one
+        // (the rectangular planforms), one separation search of the smooth section serves all
+        let st = &self.wing.stations;
+        let shared = self.fixed_x_crit.is_none()
+            && st
+                .iter()
+                .all(|s| s.smooth_chord.to_bits() == st[0].smooth_chord.to_bits());
+        let x_crit = if shared {
+            Some(self.x_crit(0, &st[0], u).map_err(NumericalFailure::Solver)?)
+        } else {
+            None
+        };
+        self.map_stations(|j, st| self.stall_search(j, st, u, true, x_crit).map(|(a, _)| a))
+    }
+
     /// The stall angle of one station at speed `u` (a fresh separation search).
     fn station_stall_angle(&self, j: usize, st: &wing::Station, u: f64) -> Result<f64, SolverFailure> {
-        let x_crit = match &self.fixed_x_crit {
-            Some(x) => x[j],
-            None => self.x_crit(j, st, u)?,
+        self.stall_search(j, st, u, false, None).map(|(a, _)| a)
+    }
+
+    /// [`Model::station_stall_angle`] for the speed table's nodes and its refinement samples
+    /// away from breaks: the root found at the threshold point where its checks hold (the
+    /// direct computation keeps the whole separation search at every step, as the reference
+    /// the fast path is checked against).
+    fn table_stall_angle(&self, j: usize, st: &wing::Station, u: f64) -> Result<f64, SolverFailure> {
+        self.stall_search(j, st, u, true, None).map(|(a, _)| a)
+    }
+
+    /// One station's stall-angle search at speed `u`, by [`stall::stall_angle`] or at the
+    /// threshold point; the second value says whether the threshold point gave the root.
+    fn stall_search(
+        &self,
+        j: usize,
+        st: &wing::Station,
+        u: f64,
+        threshold_point: bool,
+        x_crit: Option<f64>,
+    ) -> Result<(f64, bool), SolverFailure> {
+        let x_crit = match (&self.fixed_x_crit, x_crit) {
+            (Some(x), _) => x[j],
+            (None, Some(x)) => x,
+            (None, None) => self.x_crit(j, st, u)?,
         };
         let pr = stall::StallProblem {
             section: &st.section,
@@ -989,13 +1035,16 @@ impl Model {
             speed: u,
             nu: self.params.fluid.kinematic_viscosity,
         };
-        stall::stall_angle(&pr, self.alpha_e_cal)
-            .map(|a| a.alpha)
-            .map_err(|cause| SolverFailure {
-                station: j,
-                flow_speed: u,
-                cause,
-            })
+        let found = if threshold_point {
+            stall::stall_angle_at_threshold_point(&pr, self.alpha_e_cal)
+        } else {
+            stall::stall_angle(&pr, self.alpha_e_cal).map(|a| (a, false))
+        };
+        found.map(|(a, used)| (a.alpha, used)).map_err(|cause| SolverFailure {
+            station: j,
+            flow_speed: u,
+            cause,
+        })
     }
 
     /// Refines the station-intervals without an override where the cubic through the four
@@ -1056,7 +1105,18 @@ impl Model {
                 }
             }
         }
-        let search = |j: usize, x: f64| self.station_stall_angle(j, &self.wing.stations[j], (lo + step * x).exp());
+        // next to a break, the direct computation's own search (where the bracket holds
+        // several roots, it and the threshold point's can pick different ones: the branch
+        // samples must be those of the breaks, located with it); elsewhere the threshold point
+        let next_to_break: &[u32] = over_index;
+        let search = |j: usize, x: f64| {
+            let (u, st) = ((lo + step * x).exp(), &self.wing.stations[j]);
+            if next_to_break[(x as usize) * n_st + j] != u32::MAX {
+                self.station_stall_angle(j, st, u)
+            } else {
+                self.table_stall_angle(j, st, u)
+            }
+        };
         let mid = par_map(candidates.len(), |k| {
             let (j, i, _) = candidates[k];
             search(j, i as f64 + 0.5)
@@ -1113,7 +1173,7 @@ impl Model {
         let mut alpha = vec![0.0; n_st * nodes];
         for m in 0..nodes {
             let u = (lo + step * m as f64).exp();
-            let a = self.stall_angles_at(u)?;
+            let a = self.table_stall_angles_at(u)?;
             for (j, ej) in lift::cells_from(&a).iter().enumerate() {
                 edges[j * nodes + m] = *ej;
                 alpha[j * nodes + m] = a[j];
@@ -1948,6 +2008,67 @@ pub(crate) mod tests {
         let (i, tt) = t.interval(x);
         let cells: Vec<lift::Cell> = (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect();
         lift::sums(&m.wing.stations, &cells, m.wing.area, alpha)
+    }
+
+    /// The speed table's stall angles come from the threshold-point search
+    /// ([`stall::stall_angle_at_threshold_point`]) except next to the located breaks, the
+    /// direct computation's from the separation search at every step ([`stall::stall_angle`]).
+    /// Every station of the default flipper and of the hydrofoil: the table's node values,
+    /// and the threshold-point search at three points inside every interval that has no break
+    /// override for the station, must be the direct search's to the roots' own tolerance
+    /// (both within `stall::TOLERANCE` in α_e of the one sign change: 2e-11 / g in α_st), and
+    /// the threshold point must have given nearly all of them.
+    #[test]
+    fn the_tables_stall_angles_are_the_direct_searchs() {
+        for p in [ModelParams::default(), hydrofoil()] {
+            let m = Model::new(&p).unwrap();
+            let t = &m.table;
+            let st = &m.wing.stations;
+            // (x in the table, whether the table's own node value is the one compared)
+            let xs: Vec<(f64, bool)> = (0..t.nodes - 1)
+                .flat_map(|i| [(0.0, true), (0.31, false), (0.5, false), (0.77, false)].map(|(f, n)| (i as f64 + f, n)))
+                .chain([((t.nodes - 1) as f64, true)])
+                .collect();
+            let per_speed = par_map(xs.len(), |k| {
+                let (x, node) = xs[k];
+                let u = (t.ln_lo + t.step * x).exp();
+                let (mut worst, mut n, mut by_point, mut off) = (0.0_f64, 0usize, 0usize, Vec::new());
+                for (j, s) in st.iter().enumerate() {
+                    let i = (x as usize).min(t.nodes - 2);
+                    if !node && t.over_index[i * t.n_st + j] != u32::MAX {
+                        continue;
+                    }
+                    let (direct, _) = m.stall_search(j, s, u, false, None).unwrap();
+                    let (point, used) = m.stall_search(j, s, u, true, None).unwrap();
+                    let table = if node {
+                        t.edges[j * t.nodes + x as usize].alpha_st
+                    } else {
+                        point
+                    };
+                    let err = (direct - table).abs() * s.g;
+                    worst = worst.max(err);
+                    n += 1;
+                    by_point += used as usize;
+                    if err > 2.0 * stall::TOLERANCE {
+                        off.push((j, u, direct, table));
+                    }
+                }
+                (worst, n, by_point, off)
+            })
+            .unwrap();
+            let worst = per_speed.iter().map(|r| r.0).fold(0.0, f64::max);
+            let n: usize = per_speed.iter().map(|r| r.1).sum();
+            let by_point: usize = per_speed.iter().map(|r| r.2).sum();
+            let off: Vec<_> = per_speed.iter().flat_map(|r| r.3.iter().copied()).collect();
+            eprintln!("{n} station-speeds: worst {worst:e} (α_e), {by_point} by the threshold point");
+            assert!(
+                off.is_empty(),
+                "{} of {n} differ: {:?}",
+                off.len(),
+                &off[..off.len().min(8)]
+            );
+            assert!(by_point as f64 >= 0.99 * n as f64, "{by_point} of {n}");
+        }
     }
 
     #[test]

@@ -10,10 +10,16 @@
 //! x_s/c is not monotone: the bracket found from the guess is used; a station that does not
 //! stall below |α| = 90° gets [`NEVER`]. A root search that does not converge (or meets NaN)
 //! is an error carrying the solver's residual and iteration count, never a substitute.
+//!
+//! The speed table's build finds the same roots at the threshold point
+//! ([`stall_angle_at_threshold_point`]: x_s/c = x_crit is a point φ_crit of the geometry, so
+//! the root is also where F̂(φ_crit, α_e) reaches the separation threshold, one flow
+//! evaluation instead of a separation search), each checked with the separation search on
+//! both sides of it; the direct computation keeps [`stall_angle`].
 
 use super::joukowski::Section;
 use super::roots::{brent, RootError};
-use super::stratford::{separation, Thresholds};
+use super::stratford::{f_hat_of, separation, Thresholds};
 
 /// Stall angle of a station that does not stall for any |α| < 90°, rad.
 pub const NEVER: f64 = std::f64::consts::FRAC_PI_2;
@@ -65,9 +71,7 @@ pub fn stall_angle_within(pr: &StallProblem, guess_alpha_e: f64, max_iter: usize
         evals += 1;
         x_s(pr.section, pr.chord, ae, pr.speed, pr.nu).map(|x| x - pr.x_crit)
     };
-    let g = pr.g.max(1e-12);
-    let ae_max = (g * NEVER).min(1.5);
-    let ae_min = 1e-9;
+    let (g, ae_min, ae_max) = limits(pr);
     let mut a0 = guess_alpha_e.clamp(ae_min, ae_max);
     let mut f0 = f(a0)?;
     if f0 == 0.0 {
@@ -143,9 +147,206 @@ pub fn stall_angle_within(pr: &StallProblem, guess_alpha_e: f64, max_iter: usize
     })
 }
 
+/// g (kept from 0) and the range of α_e the searches walk in.
+fn limits(pr: &StallProblem) -> (f64, f64, f64) {
+    let g = pr.g.max(1e-12);
+    (g, 1e-9, (g * NEVER).min(1.5))
+}
+
+/// Brent tolerance of the root of h in [`stall_angle_at_threshold_point`], rad: well inside
+/// [`TOLERANCE`], so that the check at ± TOLERANCE decides.
+const H_TOLERANCE: f64 = 1e-13;
+
+/// [`stall_angle`] by way of the threshold point, for the speed table's build (the direct
+/// computation keeps [`stall_angle`], the reference the fast path is checked against); the
+/// second value is false where the result is [`stall_angle`]'s, the checks below having
+/// failed.
+///
+/// At the root α_e* of x_s/c(α_e) = x_crit the first crossing of F̂ = T = 0.40 (10⁻⁶ U
+/// c/ν)^{1/10} downstream of the suction peak lies at the φ_crit where the section's x/c is
+/// x_crit, a point of the geometry alone. So α_e* is also a root of
+/// h(α_e) = F̂(φ_crit, α_e) − T, one flow evaluation at a fixed point instead of a whole
+/// separation search, and h ≥ 0 implies x_s/c ≤ x_crit (F̂ reaches T at φ_crit, if not
+/// before). As in [`stall_angle`], x_s/c − x_crit at the guess decides the direction of the
+/// walk (exactly 0: the guess is the root); the walk and Brent's method (to 1e-13) then run
+/// on h, which must have the opposite sign at the guess; the result is checked with the
+/// separation search itself: x_s/c − x_crit > 0 at the bracket's lower end and at
+/// α_e − [`TOLERANCE`], ≤ 0 at α_e + TOLERANCE (the direct search's guarantee: its root within
+/// TOLERANCE of a sign change), or, for a station that never stalls (stalled at every
+/// angle), > 0 at the walk's top (≤ 0 at its bottom). Where a check fails (F̂ above T upstream
+/// of φ_crit and below it there, the maximum rule, a crossing the search grid misses, x_crit
+/// ≥ 1) the result is [`stall_angle`]'s. Where x_s/c − x_crit changes sign more than once in
+/// the bracket (next to a break in speed), the two can pick different roots: the build
+/// locates its breaks with [`stall_angle`].
+pub fn stall_angle_at_threshold_point(pr: &StallProblem, guess_alpha_e: f64) -> Result<(StallAngle, bool), RootError> {
+    let mut evals = 0usize;
+    if let Some(phi) = pr.section.phi_at_x(pr.x_crit) {
+        let mut f = |ae: f64| {
+            evals += 1;
+            x_s(pr.section, pr.chord, ae, pr.speed, pr.nu).map(|x| x - pr.x_crit)
+        };
+        let point = pr.section.fixed_point(phi);
+        let t = Thresholds::new(pr.speed, pr.chord, pr.nu).separate;
+        let h = |ae: f64| f_hat_of(point.surface(ae)) - t;
+        let (g, ae_min, ae_max) = limits(pr);
+        let start = guess_alpha_e.clamp(ae_min, ae_max);
+        // x_s/c − x_crit at the guess, as the direct search starts: exactly 0 (the smooth
+        // wing's own section at α_e,cal) is its root exactly; its sign sets the walk's
+        // direction, and h must agree there
+        let f0 = f(start)?;
+        if f0 == 0.0 {
+            let a = StallAngle {
+                alpha: (start / g).min(NEVER),
+                evaluations: evals,
+            };
+            return Ok((a, true));
+        }
+        let (mut a0, mut h0) = (start, h(start));
+        // attached at the guess: walk up; else down
+        let up = f0 > 0.0;
+        let mut step = (0.04 * a0).max(1e-5);
+        let walked = if (h0 < 0.0) != up {
+            None
+        } else {
+            loop {
+                let a1 = if up {
+                    (a0 + step).min(ae_max)
+                } else {
+                    (a0 - step).max(ae_min)
+                };
+                let h1 = h(a1);
+                if (h1 >= 0.0) == up {
+                    break Some(if up { ((a0, h0), (a1, h1)) } else { ((a1, h1), (a0, h0)) });
+                }
+                if a1 >= ae_max || a1 <= ae_min {
+                    // the walk's end: never stalls (walked up) or stalled at every angle (down)
+                    let end = if up { ae_max } else { ae_min };
+                    if (f(end)? > 0.0) == up {
+                        let a = StallAngle {
+                            alpha: if up { NEVER } else { 0.0 },
+                            evaluations: evals,
+                        };
+                        return Ok((a, true));
+                    }
+                    break None;
+                }
+                (a0, h0) = (a1, h1);
+                step *= 2.0;
+            }
+        };
+        if let Some(((lo, hlo), (hi, hhi))) = walked {
+            if let Ok(r) = brent(h, lo, hi, hlo, hhi, H_TOLERANCE, MAX_ITERATIONS) {
+                let f_lo = if lo.to_bits() == start.to_bits() { f0 } else { f(lo)? };
+                if f_lo > 0.0 && f(r.x - TOLERANCE)? > 0.0 && f(r.x + TOLERANCE)? <= 0.0 {
+                    let a = StallAngle {
+                        alpha: (r.x / g).min(NEVER),
+                        evaluations: evals,
+                    };
+                    return Ok((a, true));
+                }
+            }
+        }
+    }
+    let a = stall_angle(pr, guess_alpha_e)?;
+    let a = StallAngle {
+        evaluations: a.evaluations + evals,
+        ..a
+    };
+    Ok((a, false))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The threshold-point search against the direct one over sections, chords, speeds, g
+    /// and thresholds x_crit taken from another section's x_s/c (as the calibration takes
+    /// them from the smooth wing), and the two ends: a station that never stalls and one
+    /// stalled at every angle.
+    #[test]
+    fn the_threshold_point_finds_the_direct_searchs_root_with_fewer_separation_searches() {
+        let nu = 1e-6;
+        let (mut n, mut used, mut evals_direct, mut evals_point) = (0, 0, 0, 0);
+        let (mut ends, mut worst) = ([0usize; 2], 0.0_f64);
+        let mut check = |pr: &StallProblem| {
+            let d = stall_angle(pr, 0.15).unwrap();
+            let (p, by_point) = stall_angle_at_threshold_point(pr, 0.15).unwrap();
+            // both roots lie within TOLERANCE (in α_e) of the one sign change of x_s/c − x_crit
+            let err = (d.alpha - p.alpha).abs() * pr.g;
+            assert!(
+                err <= 2.0 * TOLERANCE,
+                "{pr:?}: direct {} point {} ({err:e})",
+                d.alpha,
+                p.alpha
+            );
+            worst = worst.max(err);
+            n += 1;
+            used += by_point as usize;
+            evals_direct += d.evaluations;
+            evals_point += p.evaluations;
+            if d.alpha == 0.0 {
+                ends[0] += 1;
+            }
+            if d.alpha == NEVER {
+                ends[1] += 1;
+            }
+        };
+        for tc in [0.1, 0.15, 0.21, 0.28] {
+            let s = Section::with_thickness_ratio(tc).unwrap();
+            for (k, smooth_tc) in [tc, 0.9 * tc, 1.1 * tc].into_iter().enumerate() {
+                let smooth = Section::with_thickness_ratio(smooth_tc).unwrap();
+                for chord in [0.02, 0.07, 0.3, 1.0] {
+                    for speed in [0.05, 0.3, 2.0, 20.0] {
+                        for cal in [0.1, 0.2, 0.3] {
+                            let smooth_chord = chord * (0.95 + 0.05 * k as f64);
+                            let x_crit = x_s(&smooth, smooth_chord, cal, speed, nu).unwrap();
+                            for g in [0.4, 0.8, 1.1] {
+                                let section = &s;
+                                check(&StallProblem {
+                                    section,
+                                    chord,
+                                    g,
+                                    x_crit,
+                                    speed,
+                                    nu,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let s = Section::with_thickness_ratio(0.2).unwrap();
+        // x_crit near the leading edge: separation never gets that far forward
+        for x_crit in [0.02, 0.05] {
+            check(&StallProblem {
+                section: &s,
+                chord: 0.1,
+                g: 0.5,
+                x_crit,
+                speed: 2.0,
+                nu,
+            });
+        }
+        // x_crit just ahead of the cusp at low chord Reynolds number: stalled at every angle
+        for x_crit in [0.9999, 0.99999] {
+            check(&StallProblem {
+                section: &s,
+                chord: 0.02,
+                g: 0.5,
+                x_crit,
+                speed: 0.05,
+                nu,
+            });
+        }
+        eprintln!("{n} searches, {used} by the threshold point, ends {ends:?}, worst {worst:e}, separation searches {evals_point} against {evals_direct}");
+        assert!(
+            ends[0] > 0 && ends[1] > 0,
+            "both ends must be among the cases: {ends:?}"
+        );
+        assert!(used as f64 >= 0.95 * n as f64, "{used} of {n} by the threshold point");
+        assert!(2 * evals_point < evals_direct, "{evals_point} against {evals_direct}");
+    }
 
     #[test]
     fn the_root_is_where_the_threshold_was_put_and_running_out_is_an_error() {

@@ -13,7 +13,7 @@
 //! x_s/c lies within a few per cent of it: the crossing is bracketed on a grid in φ that is
 //! geometric down to φ = 10⁻⁷ and then refined by Brent's method on the exact F̂(φ).
 
-use super::joukowski::Section;
+use super::joukowski::{Section, SurfacePoint};
 use super::roots::{brent, RootError};
 
 /// The critical values of F̂ for one section at one speed.
@@ -61,7 +61,12 @@ pub struct Separation {
 /// F̂(φ) (speed-free part of Eq. 8) on the top surface; 0 where C_p ≤ 0 or dC_p/dx ≤ 0.
 #[inline]
 pub fn f_hat(section: &Section, phi: f64, alpha_e: f64) -> f64 {
-    let p = section.surface(phi, alpha_e);
+    f_hat_of(section.surface(phi, alpha_e))
+}
+
+/// F̂ of one surface point ([`f_hat`] without the flow evaluation).
+#[inline]
+pub fn f_hat_of(p: SurfacePoint) -> f64 {
     if p.cp <= 0.0 || p.dcp_dx <= 0.0 || p.x <= 0.0 {
         return 0.0;
     }
