@@ -363,6 +363,9 @@ pub fn suspect(a: &[f64], m: usize, never: f64) -> bool {
 /// is one separation search of one station.
 pub const HALVINGS: usize = 26;
 
+/// Halvings of [`locate`] made with the faster search: to 2⁻¹² = 2.4e-4 of an interval.
+pub const FAST_HALVINGS: usize = 12;
+
 /// Locates the break of a station in interval `m` of its node values `a` by bisection
 /// (`at(t)` = α_st at t of the interval, a fresh separation search): a sample is on the
 /// left branch if it is closer to the continuation of the left nodes than to that of the
@@ -373,7 +376,23 @@ pub const HALVINGS: usize = 26;
 /// `reach` = (left, right) is how far (intervals) each branch extends beyond
 /// the interval's ends without another suspect interval (and inside the table). A fill
 /// sample that falls on the other branch (a second break) is dropped.
-pub fn locate(station: usize, a: &[f64], m: usize, never: f64, reach: (f64, f64), at: impl Fn(f64) -> f64) -> Break {
+///
+/// `at_fast(t)` is the same α_st by the build's faster search (the threshold point,
+/// [`super::stall::stall_angle_at_threshold_point`]), which can pick another root where the
+/// bracket holds several, that is next to a break: it makes the first [`FAST_HALVINGS`]
+/// halvings and the fill samples (a fill sample on the other branch is dropped anyway);
+/// `at`, the direct computation's search, then checks the window's two ends (on their
+/// sides; else the whole bisection runs again with `at`) and makes the remaining halvings,
+/// so that the break is where the direct computation's α_st jumps.
+pub fn locate(
+    station: usize,
+    a: &[f64],
+    m: usize,
+    never: f64,
+    reach: (f64, f64),
+    at: impl Fn(f64) -> f64,
+    at_fast: impl Fn(f64) -> f64,
+) -> Break {
     let special = |v: f64| v <= 0.0 || v >= never;
     let (x, y) = (a[m], a[m + 1]);
     let slope_l = if m > 0 && !special(a[m - 1]) && !special(x) {
@@ -399,19 +418,64 @@ pub fn locate(station: usize, a: &[f64], m: usize, never: f64, reach: (f64, f64)
             (v - l).abs() <= (v - r).abs()
         }
     };
-    let (mut tl, mut vl, mut tr, mut vr) = (0.0, x, 1.0, y);
-    let (mut left, mut right) = (Vec::new(), Vec::new());
-    for _ in 0..HALVINGS {
-        let t = 0.5 * (tl + tr);
-        let v = at(t);
-        if on_left(t, v) {
-            (tl, vl) = (t, v);
-            left.push((t, v));
-        } else {
-            (tr, vr) = (t, v);
-            right.push((t, v));
+    // the bisection's state: the window (t, α_st at its ends) and the samples of each side
+    struct Window {
+        tl: f64,
+        vl: f64,
+        tr: f64,
+        vr: f64,
+        left: Vec<(f64, f64)>,
+        right: Vec<(f64, f64)>,
+    }
+    let fresh = || Window {
+        tl: 0.0,
+        vl: x,
+        tr: 1.0,
+        vr: y,
+        left: Vec::new(),
+        right: Vec::new(),
+    };
+    let halve = |w: &mut Window, n: usize, at: &dyn Fn(f64) -> f64| {
+        for _ in 0..n {
+            let t = 0.5 * (w.tl + w.tr);
+            let v = at(t);
+            if on_left(t, v) {
+                (w.tl, w.vl) = (t, v);
+                w.left.push((t, v));
+            } else {
+                (w.tr, w.vr) = (t, v);
+                w.right.push((t, v));
+            }
+        }
+    };
+    let mut w = fresh();
+    halve(&mut w, FAST_HALVINGS, &at_fast);
+    // the window's ends by the direct search: on the same sides (then with its values), or
+    // the whole bisection again with it
+    let mut agree = true;
+    for (p, is_left) in [(w.left.last_mut(), true), (w.right.last_mut(), false)] {
+        if let Some(p) = p {
+            let v = at(p.0);
+            agree &= on_left(p.0, v) == is_left;
+            p.1 = v;
         }
     }
+    if agree {
+        w.vl = w.left.last().map_or(x, |p| p.1);
+        w.vr = w.right.last().map_or(y, |p| p.1);
+        halve(&mut w, HALVINGS - FAST_HALVINGS, &at);
+    } else {
+        w = fresh();
+        halve(&mut w, HALVINGS, &at);
+    }
+    let Window {
+        tl,
+        vl,
+        tr,
+        vr,
+        mut left,
+        mut right,
+    } = w;
     // fill a regular branch: its reference, direction, distance to the node next to the
     // break, how far beyond it the branch goes, and which side it is
     let fill = |samples: &mut Vec<(f64, f64)>, t_ref: f64, dir: f64, node: f64, beyond: f64, is_left: bool| {
@@ -429,7 +493,7 @@ pub fn locate(station: usize, a: &[f64], m: usize, never: f64, reach: (f64, f64)
                 });
             if !covered {
                 let t = t_ref + dir * tau;
-                let v = at(t);
+                let v = at_fast(t);
                 if !special(v) && on_left(t, v) == is_left {
                     samples.push((t, v));
                 }
@@ -607,6 +671,60 @@ mod tests {
     }
 
     #[test]
+    fn the_break_is_where_the_direct_search_jumps_whatever_the_fast_one_does() {
+        // the direct search jumps at x = 5.3, the fast one (its values on the rising branch
+        // 1e-12 off) at 5.3 + d:
+        // inside the fast halvings' last window, next to it, farther away on either side,
+        // not at all in the interval; the break must be the direct one's, to HALVINGS
+        let jump = |x: f64, at: f64| if x < at { 0.0 } else { 0.07 + 0.05 * (x - at).powf(0.25) };
+        let a: Vec<f64> = (0..10).map(|m| jump(m as f64, 5.3)).collect();
+        let never = std::f64::consts::FRAC_PI_2;
+        for d in [0.0, 1e-5, -1e-5, 1e-4, -3e-4, 0.01, -0.2, 0.69] {
+            let (direct, fast) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+            let b = locate(
+                0,
+                &a,
+                5,
+                never,
+                (2.0, 2.0),
+                |t| {
+                    direct.set(direct.get() + 1);
+                    jump(5.0 + t, 5.3)
+                },
+                |t| {
+                    fast.set(fast.get() + 1);
+                    // (0, the stalled-at-zero state, exactly as the searches give it)
+                    let v = jump(5.0 + t, 5.3 + d);
+                    if v > 0.0 {
+                        v + 1e-12
+                    } else {
+                        v
+                    }
+                },
+            );
+            assert!(
+                b.t_left < 0.3 && b.t_right >= 0.3 && b.t_right - b.t_left < 2e-8,
+                "d {d}: [{}, {}]",
+                b.t_left,
+                b.t_right
+            );
+            // every kept sample of the bisection's last window is the direct search's
+            assert_eq!(b.v_left.to_bits(), 0f64.to_bits(), "d {d}");
+            assert_eq!(b.v_right.to_bits(), jump(5.0 + b.t_right, 5.3).to_bits(), "d {d}");
+            // where the two agree near the break, most of the searches are the fast one's
+            if d.abs() < 2e-5 {
+                assert!(
+                    direct.get() <= HALVINGS - FAST_HALVINGS + 2,
+                    "d {d}: {} direct",
+                    direct.get()
+                );
+            } else {
+                assert!(direct.get() >= HALVINGS, "d {d}: {} direct", direct.get());
+            }
+        }
+    }
+
+    #[test]
     fn a_break_is_located_and_each_side_keeps_its_branch() {
         // α(x) = 0 below x = 5.3, then a jump and a steep power-law rise, 0.07 + 0.05 (x −
         // 5.3)^{1/4} (the shape measured on small chords at low speed), x in node units
@@ -622,13 +740,15 @@ mod tests {
         let found: Vec<usize> = (0..9).filter(|&m| suspect(&a, m, never)).collect();
         assert_eq!(found, vec![5]);
         let calls = std::cell::Cell::new(0);
-        let b = locate(0, &a, 5, never, (2.0, 2.0), |t| {
+        let search = |t: f64| {
             calls.set(calls.get() + 1);
             f(5.0 + t)
-        });
+        };
+        let b = locate(0, &a, 5, never, (2.0, 2.0), search, search);
         assert!(b.t_left < 0.3 && b.t_right >= 0.3 && b.t_right - b.t_left < 2e-8);
-        // the bisection and the fills of the one regular side (at most 17 targets)
-        assert!(calls.get() <= HALVINGS + 17, "{} searches", calls.get());
+        // the bisection, the check of the fast part's two ends and the fills of the one
+        // regular side (at most 17 targets)
+        assert!(calls.get() <= HALVINGS + 2 + 17, "{} searches", calls.get());
         let brk = [b];
         // the stencil of interval i is intervals i − 1 ..= i + 1, an override covers one more
         // on each side. Error: on the 0 side none;

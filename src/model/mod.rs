@@ -973,10 +973,12 @@ impl Model {
     /// that where x_s/c is not monotone in α_e both find the same root. Where the bracket
     /// holds several roots (next to a break in speed, where a station's α_st jumps between
     /// branches) the separation search and the threshold point's can still pick different
-    /// ones: so the breaks are located, and the samples next to them taken, with this search,
-    /// and only the table's nodes and its other refinement samples come from the threshold
-    /// point (session 14; on the hydrofoil the two jumped 1.8e-4 of a table interval apart at
-    /// one break, where the breaks' own location is good to 1.5e-8).
+    /// ones: so the breaks are located with this search (the threshold point makes the first
+    /// halvings, this search checks their window and makes the rest: `breaks::locate`), the
+    /// refinement samples next to breaks are this search's, and the table's nodes and its
+    /// other samples the threshold point's (session 14; on the hydrofoil the two jumped
+    /// 1.8e-4 of a table interval apart at one break, where the breaks' own location is good
+    /// to 1.5e-8).
     fn stall_angles_at(&self, u: f64) -> Result<Vec<f64>, NumericalFailure> {
         self.map_stations(|j, st| self.station_stall_angle(j, st, u))
     }
@@ -1205,13 +1207,20 @@ impl Model {
             // the first failed search is the result (locate itself needs a number: NEVER)
             let failed = std::cell::Cell::new(None);
             let reach = (free(-1), free(1));
-            let b = breaks::locate(j, &alpha[j * nodes..(j + 1) * nodes], m, never, reach, |t| {
-                self.station_stall_angle(j, st, (lo + step * (m as f64 + t)).exp())
-                    .unwrap_or_else(|e| {
-                        failed.set(failed.get().or(Some(e)));
-                        never
-                    })
-            });
+            let search = |t: f64, fast: bool| {
+                let u = (lo + step * (m as f64 + t)).exp();
+                let a = if fast {
+                    self.table_stall_angle(j, st, u)
+                } else {
+                    self.station_stall_angle(j, st, u)
+                };
+                a.unwrap_or_else(|e| {
+                    failed.set(failed.get().or(Some(e)));
+                    never
+                })
+            };
+            let a = &alpha[j * nodes..(j + 1) * nodes];
+            let b = breaks::locate(j, a, m, never, reach, |t| search(t, false), |t| search(t, true));
             failed.get().map_or(Ok(b), Err)
         })?
         .into_iter()
