@@ -711,7 +711,9 @@ mod tests {
             // every kept sample of the bisection's last window is the direct search's
             assert_eq!(b.v_left.to_bits(), 0f64.to_bits(), "d {d}");
             assert_eq!(b.v_right.to_bits(), jump(5.0 + b.t_right, 5.3).to_bits(), "d {d}");
-            // where the two agree near the break, most of the searches are the fast one's
+            // the fast search made the first halvings (and the fills); where the two agree
+            // near the break, most of the searches are the fast one's
+            assert!(fast.get() >= FAST_HALVINGS, "d {d}: {} fast", fast.get());
             if d.abs() < 2e-5 {
                 assert!(
                     direct.get() <= HALVINGS - FAST_HALVINGS + 2,

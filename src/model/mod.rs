@@ -1006,16 +1006,12 @@ impl Model {
         self.stall_search(j, st, u, false, None).map(|(a, _)| a)
     }
 
-    /// [`Model::station_stall_angle`] for the speed table's nodes and its refinement samples
-    /// away from breaks: the root found at the threshold point where its checks hold (the
-    /// direct computation keeps the whole separation search at every step, as the reference
-    /// the fast path is checked against).
-    fn table_stall_angle(&self, j: usize, st: &wing::Station, u: f64) -> Result<f64, SolverFailure> {
-        self.stall_search(j, st, u, true, None).map(|(a, _)| a)
-    }
-
     /// One station's stall-angle search at speed `u`, by [`stall::stall_angle`] or at the
-    /// threshold point; the second value says whether the threshold point gave the root.
+    /// threshold point (the speed table's nodes and its samples away from breaks: the root
+    /// found there where its checks hold; the direct computation keeps the whole separation
+    /// search at every step, as the reference the fast path is checked against); the second
+    /// value says whether the threshold point gave the root. `x_crit`: the station's
+    /// threshold if already known.
     fn stall_search(
         &self,
         j: usize,
@@ -1112,12 +1108,9 @@ impl Model {
         // samples must be those of the breaks, located with it); elsewhere the threshold point
         let next_to_break: &[u32] = over_index;
         let search = |j: usize, x: f64| {
-            let (u, st) = ((lo + step * x).exp(), &self.wing.stations[j]);
-            if next_to_break[(x as usize) * n_st + j] != u32::MAX {
-                self.station_stall_angle(j, st, u)
-            } else {
-                self.table_stall_angle(j, st, u)
-            }
+            let at_point = next_to_break[(x as usize) * n_st + j] == u32::MAX;
+            self.stall_search(j, &self.wing.stations[j], (lo + step * x).exp(), at_point, None)
+                .map(|(a, _)| a)
         };
         let mid = par_map(candidates.len(), |k| {
             let (j, i, _) = candidates[k];
@@ -1207,17 +1200,15 @@ impl Model {
             // the first failed search is the result (locate itself needs a number: NEVER)
             let failed = std::cell::Cell::new(None);
             let reach = (free(-1), free(1));
-            let search = |t: f64, fast: bool| {
-                let u = (lo + step * (m as f64 + t)).exp();
-                let a = if fast {
-                    self.table_stall_angle(j, st, u)
-                } else {
-                    self.station_stall_angle(j, st, u)
-                };
-                a.unwrap_or_else(|e| {
-                    failed.set(failed.get().or(Some(e)));
-                    never
-                })
+            let search = |t: f64, at_point: bool| {
+                self.stall_search(j, st, (lo + step * (m as f64 + t)).exp(), at_point, None)
+                    .map_or_else(
+                        |e| {
+                            failed.set(failed.get().or(Some(e)));
+                            never
+                        },
+                        |(a, _)| a,
+                    )
             };
             let a = &alpha[j * nodes..(j + 1) * nodes];
             let b = breaks::locate(j, a, m, never, reach, |t| search(t, false), |t| search(t, true));
