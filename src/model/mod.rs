@@ -637,13 +637,7 @@ const STALLED: u8 = 2;
 /// or below `lo`, stalled at or above `hi`, partly stalled between.
 #[inline(always)]
 fn member_kind(a: f64, (lo, hi): (f64, f64)) -> u8 {
-    if a <= lo {
-        ATTACHED
-    } else if a >= hi {
-        STALLED
-    } else {
-        PARTIAL
-    }
+    u8::from(a > lo) * (1 + u8::from(a >= hi))
 }
 /// Largest third difference over a sub-stencil of a candidate's α (rad) and C_L for which
 /// its cubic interpolation is trusted: the cubic then departs from the chord through the
@@ -1772,29 +1766,40 @@ impl Model {
             // The same sums in the same order, in two passes: first the stalled fractions
             // of the stations whose cells straddle |α| (independent of each other, so the
             // square roots and divisions overlap instead of waiting behind the branches
-            // and the running sums), then every member added in order.
+            // and the running sums), then every member added in order, each by
+            // `add_fraction` with (f, df) = (0, 0) where attached and (1, 0) where stalled:
+            // the same bits as `add_attached` and `add_stalled` (w·1 = w, and the sums, which
+            // start at +0 and never become −0, are unchanged by the ±0 terms), without a
+            // branch on the member's kind.
             let mut frac = [(0.0, 0.0); MEMBERS_SPLIT];
-            let mut kind = [0u8; MEMBERS_SPLIT];
+            let mut partial = [0u8; MEMBERS_SPLIT];
+            let mut n_partial = 0;
             for (k, &m) in members.iter().enumerate() {
-                kind[k] = member_kind(a, bounds[(m & !NEAR_BREAK) as usize]);
+                let kind = member_kind(a, bounds[(m & !NEAR_BREAK) as usize]);
+                frac[k].0 = f64::from(kind == STALLED);
+                partial[n_partial] = k as u8;
+                n_partial += usize::from(kind == PARTIAL);
+            }
+            // the cells of those, and which of them straddle |α| (the others get f = 0 or
+            // 1, df = 0, as `Cell::fraction` would give them); no branch on a member's
+            // kind until the fractions: they mispredict, the kinds being random from one
+            // query to the next
+            let mut cells = [lift::Cell::default(); MEMBERS_SPLIT];
+            let mut straddle = [0u8; MEMBERS_SPLIT];
+            let mut n_straddle = 0;
+            for &k in &partial[..n_partial] {
+                let e = cell(members[usize::from(k)]);
+                let sure = e.surely(a);
+                frac[usize::from(k)].0 = f64::from(sure == STALLED);
+                cells[n_straddle] = e;
+                straddle[n_straddle] = k;
+                n_straddle += usize::from(sure == PARTIAL);
+            }
+            for (e, &k) in cells.iter().zip(&straddle[..n_straddle]) {
+                frac[usize::from(k)] = e.fraction(a);
             }
             for (k, &m) in members.iter().enumerate() {
-                if kind[k] == PARTIAL {
-                    let e = cell(m);
-                    match e.surely(a) {
-                        ATTACHED => kind[k] = ATTACHED,
-                        STALLED => kind[k] = STALLED,
-                        _ => frac[k] = e.fraction(a),
-                    }
-                }
-            }
-            for (k, &m) in members.iter().enumerate() {
-                let st = &self.wing.loads[(m & !NEAR_BREAK) as usize];
-                match kind[k] {
-                    ATTACHED => acc.add_attached(st),
-                    STALLED => acc.add_stalled(st),
-                    _ => acc.add_fraction(st, frac[k]),
-                }
+                acc.add_fraction(&self.wing.loads[(m & !NEAR_BREAK) as usize], frac[k]);
             }
         } else {
             for &m in members {
