@@ -89,23 +89,45 @@ const WRITEBACK_EVERY: u64 = 8 << 20;
 
 /// The output file, asking the kernel to start writing back every [`WRITEBACK_EVERY`]
 /// bytes as they are written (`sync_file_range(SYNC_FILE_RANGE_WRITE)`, which does not
-/// wait), so that the `fsync` before the output is renamed into place finds little left
-/// to write: the durability is the same (that `fsync` still runs and is still checked),
-/// the wait at the end is not. Elsewhere than on Linux it is a plain file.
+/// wait), and a thread of its own to make what is written so far durable (`fdatasync` on a
+/// second descriptor of the file, at most one request pending), so that the `fsync` before
+/// the output is renamed into place finds little left to write: the durability is the same
+/// (that `fsync` still runs and is still checked), the wait at the end is not. On a virtual
+/// disk whose host writes its cache back only on a flush, the early writeback alone does
+/// not shorten that `fsync` (0.21 s of a 1.2 s replay of 241 MB here), the flushes while
+/// the replay runs do (0.01 s). Elsewhere than on Linux there is no early writeback; the
+/// flushing thread is the same.
 struct Writeback {
     file: File,
     /// Where the next write goes.
     pos: u64,
     /// The end of the range last handed to writeback.
     started: u64,
+    /// Requests to the flushing thread (`None` if it could not be started: then the final
+    /// `fsync` writes everything).
+    flush: Option<(SyncSender<()>, JoinHandle<()>)>,
 }
 
 impl Writeback {
     fn new(file: File) -> Self {
+        let flush = file.try_clone().ok().and_then(|clone| {
+            let (tx, rx) = sync_channel::<()>(1);
+            std::thread::Builder::new()
+                .name("bag-flush".into())
+                .spawn(move || {
+                    // a failure is the final fsync's to report
+                    while rx.recv().is_ok() {
+                        let _ = clone.sync_data();
+                    }
+                })
+                .ok()
+                .map(|th| (tx, th))
+        });
         Writeback {
             file,
             pos: 0,
             started: 0,
+            flush,
         }
     }
 
@@ -125,7 +147,20 @@ impl Writeback {
                 }
             }
         }
+        if let Some((tx, _)) = &self.flush {
+            // full: a flush is pending already and will take these bytes too
+            let _ = tx.try_send(());
+        }
         self.started = self.pos;
+    }
+
+    /// The file, once the flushing thread has finished its last flush.
+    fn into_file(mut self) -> File {
+        if let Some((tx, th)) = self.flush.take() {
+            drop(tx);
+            let _ = th.join();
+        }
+        self.file
     }
 }
 
@@ -409,7 +444,10 @@ impl BagWriter {
         w.finish().map_err(|e| ReplayError::output(&p, e))?;
         let mut inner = w.into_inner();
         inner.flush().map_err(|e| ReplayError::output(&p, e))?;
-        let f = inner.into_inner().map_err(|e| ReplayError::output(&p, e.error()))?.file;
+        let f = inner
+            .into_inner()
+            .map_err(|e| ReplayError::output(&p, e.error()))?
+            .into_file();
         f.sync_all().map_err(|e| ReplayError::output(&p, e))?;
         drop(f);
         let meta_path = self.tmp_dir.join("metadata.yaml");
