@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh machine:
 #   1. installs what the tests need (scripts/setup-peers.sh: rclpy, rosbags, flipper_lift_msgs);
-#   2. builds every target once, in the test profile, while the network is there
-#      (`cargo test --no-run --all-targets`: the benches are compiled here too, so nothing is
-#      built twice and CI needs no release build);
+#   2. builds every target that runs a test once, in the test profile, while the network is
+#      there (`cargo test --no-run --lib --bins --tests --examples`: nothing is built twice and
+#      CI needs no release build; the benches, which no test runs, are not built here: they
+#      are release binaries, and `.ci/run`'s `cargo clippy --all-targets` checks that they
+#      compile);
 #   3. runs every test from those artefacts inside a new network namespace that holds only
 #      loopback (multicast on, 224.0.0.0/4 routed to lo), so DDS cannot leave the machine,
 #      with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and ROS_LOCALHOST_ONLY=1 as well. Two
@@ -61,7 +63,7 @@ fi
 
 bash scripts/setup-peers.sh
 list=target/test-all-executables.txt
-cargo test --no-run --all-targets --timings --message-format=json-render-diagnostics |
+cargo test --no-run --lib --bins --tests --examples --timings --message-format=json-render-diagnostics |
   python3 -c '
 import json, sys
 for line in sys.stdin:
@@ -71,8 +73,8 @@ for line in sys.stdin:
         continue
     if m.get("reason") == "compiler-artifact" and m.get("profile", {}).get("test") and m.get("executable"):
         kind = m["target"]["kind"]
-        # benches and examples are compiled (checked), not run, as plain cargo test does;
-        # tests/examples.rs runs the examples itself, with their arguments
+        # examples are compiled, not run, as plain cargo test does: tests/examples.rs runs
+        # them itself, with their arguments
         if "bench" not in kind and "example" not in kind:
             print(m["target"]["name"] + "\t" + m["executable"])
 ' >"$list"
