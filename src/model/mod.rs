@@ -742,20 +742,26 @@ impl SpeedTable {
     fn uniform_summary(&self, x: f64) -> StallSummary {
         let (sb, sw, lw) = self.sub_weights(x);
         let lv = &self.sub_levels[sb..sb + 4];
-        let mut best = (0.0, f64::MIN);
         let run = &self.packed[self.packed_start[sb] as usize..self.packed_start[sb + 1] as usize];
-        for p in run {
-            let w = if p.linear { &lw } else { &sw };
-            let (v, a) = (&p.cl, &p.alpha);
+        let weights = |p: &PackedCandidate| if p.linear { &lw } else { &sw };
+        // the first candidate of largest C_L, without a branch on each comparison; its α
+        // only once it is known
+        let (mut best, mut cl_max) = (usize::MAX, f64::MIN);
+        for (k, p) in run.iter().enumerate() {
+            let (w, v) = (weights(p), &p.cl);
             let cl = w[0] * v[0] + w[1] * v[1] + w[2] * v[2] + w[3] * v[3];
-            if cl > best.1 {
-                best = (w[0] * a[0] + w[1] * a[1] + w[2] * a[2] + w[3] * a[3], cl);
-            }
+            let better = cl > cl_max;
+            cl_max = if better { cl } else { cl_max };
+            best = if better { k } else { best };
         }
+        let alpha_clmax = run.get(best).map_or(0.0, |p| {
+            let (w, a) = (weights(p), &p.alpha);
+            w[0] * a[0] + w[1] * a[1] + w[2] * a[2] + w[3] * a[3]
+        });
         StallSummary {
             alpha_onset: sw[0] * lv[0].0 + sw[1] * lv[1].0 + sw[2] * lv[2].0 + sw[3] * lv[3].0,
-            alpha_clmax: best.0,
-            cl_max: best.1,
+            alpha_clmax,
+            cl_max,
             alpha_full: sw[0] * lv[0].1 + sw[1] * lv[1].1 + sw[2] * lv[2].1 + sw[3] * lv[3].1,
         }
     }
