@@ -224,6 +224,42 @@ fn every_chunk_compression_is_read_by_rosbags_the_same_and_is_deterministic() {
 }
 
 #[test]
+fn every_crc_of_the_output_checks_out_with_the_mcap_package() {
+    // The output's chunk CRCs and data-section CRC, validated by the third-party `mcap`
+    // package's reader (tests/peers/mcap_validate.py), for each chunk compression. The MCAP
+    // writer is the mcap crate with patches/mcap-0.26.0-message-writes.patch, which writes a
+    // message's header in one piece and hashes an uncompressed chunk once for both of its
+    // CRCs; the data-section CRC combines every chunk's, so a bag of several chunks is
+    // needed (8000 samples per topic: ~3 MB, three or more 1 MiB chunks). A CRC of 0 would
+    // mean "not computed" and pass any reader: none may be 0.
+    let d = temp_dir("replay-crcs");
+    let bag = write_bag(&d, "v", &["--samples", "8000"]);
+    for c in ["none", "lz4", "zstd"] {
+        let out = d.join(format!("v_{c}"));
+        replay_ok(&[os(&bag), os("-o"), os(&out), os("--quiet"), os("--compression"), os(c)]);
+        let file = out.join(format!("v_{c}_0.mcap"));
+        let r = python()
+            .arg(peer_script("mcap_validate.py"))
+            .arg(&file)
+            .output()
+            .expect("run mcap_validate.py");
+        assert!(
+            r.status.success(),
+            "--compression {c}: the mcap package rejects the output: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&r.stdout).expect("mcap_validate.py prints JSON");
+        // 16 000 inputs passed through and a prediction for every sample after the first
+        assert_eq!(v["messages"], 16_000 + 15_999, "--compression {c}: {v}");
+        assert!(v["chunks"].as_u64().unwrap() >= 3, "--compression {c}: {v}");
+        assert_eq!(v["chunk_crcs_zero"], 0, "--compression {c}: {v}");
+        assert_ne!(v["data_section_crc"], 0, "--compression {c}: {v}");
+        let name = if c == "none" { "" } else { c };
+        assert_eq!(v["compressions"], serde_json::json!([name]), "--compression {c}: {v}");
+    }
+}
+
+#[test]
 fn bare_mcap_and_db3_files_and_multi_file_bags() {
     let d = temp_dir("replay-bare");
     let mbag = write_bag(&d, "m", &["--samples", "100"]);

@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{sync_channel, SyncSender};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::thread::JoinHandle;
 use yaml_rust2::{Yaml, YamlEmitter, YamlLoader};
 
@@ -198,19 +198,25 @@ struct Batch {
 const BATCH: usize = 4096;
 const IN_FLIGHT: usize = 8;
 
-/// The writing thread: its queue, and the writer it gives back when the queue closes.
+/// The writing thread: its queue, the written batches it hands back for reuse, and the
+/// writer it gives back when the queue closes.
 struct WriterThread {
     tx: Option<SyncSender<Batch>>,
+    spent: Receiver<Batch>,
     handle: Option<JoinHandle<Result<McapWriter, ReplayError>>>,
 }
 
 impl WriterThread {
     fn start(mut w: McapWriter, path: PathBuf) -> Result<Self, ReplayError> {
         let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
+        // written batches come back emptied, their buffers kept: a fresh 4 MiB buffer per
+        // batch was mapped and zeroed by the kernel page by page (about 60 000 page faults
+        // for a 240 MB output, 3 % of a cruise replay's time)
+        let (spent_tx, spent) = sync_channel::<Batch>(IN_FLIGHT + 1);
         let handle = std::thread::Builder::new()
             .name("mcap writer".into())
             .spawn(move || {
-                for b in rx {
+                for mut b in rx {
                     for &(channel_id, log_time, publish_time, sequence, start, len) in &b.messages {
                         let header = mcap::records::MessageHeader {
                             channel_id,
@@ -221,12 +227,17 @@ impl WriterThread {
                         w.write_to_known_channel(&header, &b.data[start..start + len])
                             .map_err(|e| ReplayError::output(&path, e))?;
                     }
+                    b.messages.clear();
+                    b.data.clear();
+                    // full or closed: the batch is dropped, and the next one allocated
+                    let _ = spent_tx.try_send(b);
                 }
                 Ok(w)
             })
             .map_err(|e| ReplayError::output(Path::new("."), format!("cannot start the writing thread: {e}")))?;
         Ok(WriterThread {
             tx: Some(tx),
+            spent,
             handle: Some(handle),
         })
     }
@@ -234,6 +245,14 @@ impl WriterThread {
     /// Queues a batch; false if the thread has stopped (its error comes from [`Self::join`]).
     fn send(&mut self, b: Batch) -> bool {
         self.tx.as_ref().is_some_and(|tx| tx.send(b).is_ok())
+    }
+
+    /// An empty batch: a written one handed back, or a new one of `data` bytes' capacity.
+    fn empty_batch(&self, data: usize) -> Batch {
+        self.spent.try_recv().unwrap_or_else(|_| Batch {
+            messages: Vec::with_capacity(BATCH),
+            data: Vec::with_capacity(data),
+        })
     }
 
     /// Closes the queue and waits for the thread: the writer, or why it stopped.
@@ -401,14 +420,11 @@ impl BagWriter {
 
     /// Hands the current batch to the writing thread.
     fn send_batch(&mut self) -> Result<(), ReplayError> {
-        let next = Batch {
-            messages: Vec::with_capacity(BATCH),
-            data: Vec::with_capacity(self.batch.data.capacity()),
-        };
-        let b = std::mem::replace(&mut self.batch, next);
         let Some(th) = self.thread.as_mut() else {
             return Err(ReplayError::output(&self.mcap_path, "bag already finished"));
         };
+        let next = th.empty_batch(self.batch.data.capacity());
+        let b = std::mem::replace(&mut self.batch, next);
         if !th.send(b) {
             // the thread stopped on an error: that error
             let p = self.mcap_path.clone();
