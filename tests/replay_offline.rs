@@ -260,6 +260,49 @@ fn every_crc_of_the_output_checks_out_with_the_mcap_package() {
 }
 
 #[test]
+fn the_replay_s_memory_does_not_grow_with_the_bag() {
+    // Issue 11: the replay streams (input read message by message, predictions in batches of
+    // 8192, at most 8 output batches in flight, batch buffers reused), so its peak resident
+    // memory is the same for a bag 4× longer. Both bags are long enough for every buffer to
+    // reach its steady size (60 000 and 240 000 input messages, more than seven pipeline
+    // batches each), and the model comes from the cache in both (a first, unmeasured replay
+    // fills it). Were the output or the input held whole, the longer bag would need about
+    // 45 MB more (180 000 more input messages of ~60 bytes and as many predictions of ~190).
+    // Peak RSS (ru_maxrss of the child) from Python's `resource`, measured 2026-12-24: 32.3
+    // and 33.2 MB; the bound allows 6 MB of noise. With every written batch kept (a
+    // deliberate break) it was 42.0 and 82.8 MB.
+    let d = temp_dir("replay-memory");
+    let short = write_bag(&d, "short", &["--samples", "30000"]);
+    let long = write_bag(&d, "long", &["--samples", "120000"]);
+    replay_ok(&[os(&short), os("-o"), os(&d.join("warm")), os("--quiet")]);
+    let peak_kb = |bag: &std::path::Path, out: &str| -> u64 {
+        let r = python()
+            .args([
+                "-c",
+                "import resource, subprocess, sys\n\
+                 r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL)\n\
+                 print(r.returncode, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)",
+            ])
+            .arg(support::bin())
+            .args([os("replay"), os(bag), os("-o"), os(&d.join(out)), os("--quiet")])
+            .env("XDG_CACHE_HOME", test_cache_home())
+            .output()
+            .expect("run python");
+        let text = String::from_utf8_lossy(&r.stdout).to_string();
+        let v: Vec<u64> = text.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        assert_eq!(v.len(), 2, "{text} {}", String::from_utf8_lossy(&r.stderr));
+        assert_eq!(v[0], 0, "the replay of {} failed", bag.display());
+        v[1]
+    };
+    let (a, b) = (peak_kb(&short, "short_out"), peak_kb(&long, "long_out"));
+    eprintln!("peak RSS: {a} KB for 60 000 input messages, {b} KB for 240 000");
+    assert!(
+        b < a + 6 * 1024,
+        "peak RSS {b} KB for 240 000 input messages against {a} KB for 60 000: memory grows with the bag"
+    );
+}
+
+#[test]
 fn bare_mcap_and_db3_files_and_multi_file_bags() {
     let d = temp_dir("replay-bare");
     let mbag = write_bag(&d, "m", &["--samples", "100"]);
