@@ -706,6 +706,27 @@ impl SpeedTable {
         }
     }
 
+    /// The cell of bin member `m` (a station index with the [`NEAR_BREAK`] bit): from the
+    /// cubics inline, through [`Self::cell`] (kept out of line) near a break. Inlined into
+    /// the per-cycle loop: as a call, the loop's body was long enough (six registers saved
+    /// and restored per member) that the loads of successive members' rows, which miss the
+    /// cache, overlapped less.
+    #[inline(always)]
+    fn member_cell(&self, m: u16, base: usize, w: &[f64; 4], i: usize, t: f64) -> lift::Cell {
+        let j = (m & !NEAR_BREAK) as usize;
+        if m & NEAR_BREAK == 0 {
+            self.cell_cubic(j, base, w)
+        } else {
+            self.cell_near_break(j, base, w, i, t)
+        }
+    }
+
+    /// [`Self::cell`], not inlined: the rare path of [`Self::member_cell`].
+    #[inline(never)]
+    fn cell_near_break(&self, j: usize, base: usize, w: &[f64; 4], i: usize, t: f64) -> lift::Cell {
+        self.cell(j, base, w, i, t)
+    }
+
     /// The interpolated cell of station `j` at speed `u` (stencil `base`, weights `w`,
     /// interval `i`, position `t`): the cubic in ln U, or a station's override where its
     /// α_st breaks nearby.
@@ -1760,14 +1781,6 @@ impl Model {
         // stations attached or stalled over the whole bin, summed at build time
         let mut acc = lift::Accumulator::with_sums(angle_of_attack, bin.on, bin.off);
         let members = &t.members[bin.start as usize..bin.end as usize];
-        let cell = |m: u16| {
-            let j = (m & !NEAR_BREAK) as usize;
-            if m & NEAR_BREAK == 0 {
-                t.cell_cubic(j, base, &w)
-            } else {
-                t.cell(j, base, &w, i, tt)
-            }
-        };
         if members.len() <= split.min(MEMBERS_SPLIT) {
             // The same sums in the same order, in two passes: first the stalled fractions
             // of the stations whose cells straddle |α| (independent of each other, so the
@@ -1794,7 +1807,7 @@ impl Model {
             let mut straddle = [0u8; MEMBERS_SPLIT];
             let mut n_straddle = 0;
             for &k in &partial[..n_partial] {
-                let e = cell(members[usize::from(k)]);
+                let e = t.member_cell(members[usize::from(k)], base, &w, i, tt);
                 let sure = e.surely(a);
                 frac[usize::from(k)].0 = f64::from(sure == STALLED);
                 cells[n_straddle] = e;
@@ -1814,7 +1827,7 @@ impl Model {
                 match member_kind(a, bounds[j]) {
                     ATTACHED => acc.add_attached(st),
                     STALLED => acc.add_stalled(st),
-                    _ => acc.add(st, &cell(m)),
+                    _ => acc.add(st, &t.member_cell(m, base, &w, i, tt)),
                 }
             }
         }
