@@ -1802,20 +1802,24 @@ impl Model {
             // the cells of those, and which of them straddle |α| (the others get f = 0 or
             // 1, df = 0, as `Cell::fraction` would give them); no branch on a member's
             // kind until the fractions: they mispredict, the kinds being random from one
-            // query to the next
+            // query to the next. The cells first, in a loop of their own: their rows' loads
+            // miss the cache, and with nothing else in the loop more of them are in flight
+            // at once (5-7 % of a query)
             let mut cells = [lift::Cell::default(); MEMBERS_SPLIT];
+            for (e, &k) in cells.iter_mut().zip(&partial[..n_partial]) {
+                *e = t.member_cell(members[usize::from(k)], base, &w, i, tt);
+            }
             let mut straddle = [0u8; MEMBERS_SPLIT];
             let mut n_straddle = 0;
-            for &k in &partial[..n_partial] {
-                let e = t.member_cell(members[usize::from(k)], base, &w, i, tt);
+            for (n, (e, &k)) in cells.iter().zip(&partial[..n_partial]).enumerate() {
                 let sure = e.surely(a);
                 frac[usize::from(k)].0 = f64::from(sure == STALLED);
-                cells[n_straddle] = e;
-                straddle[n_straddle] = k;
+                straddle[n_straddle] = n as u8;
                 n_straddle += usize::from(sure == PARTIAL);
             }
-            for (e, &k) in cells.iter().zip(&straddle[..n_straddle]) {
-                frac[usize::from(k)] = e.fraction(a);
+            for &n in &straddle[..n_straddle] {
+                let n = usize::from(n);
+                frac[usize::from(partial[n])] = cells[n].fraction(a);
             }
             for (k, &m) in members.iter().enumerate() {
                 acc.add_fraction(&self.wing.loads[(m & !NEAR_BREAK) as usize], frac[k]);
