@@ -209,9 +209,9 @@ struct WriterThread {
 impl WriterThread {
     fn start(mut w: McapWriter, path: PathBuf) -> Result<Self, ReplayError> {
         let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
-        // written batches come back emptied, their buffers kept: a fresh 4 MiB buffer per
-        // batch was mapped and zeroed by the kernel page by page (about 60 000 page faults
-        // for a 240 MB output, 3 % of a cruise replay's time)
+        // written batches come back emptied, their buffers kept: a fresh buffer per batch
+        // (about half a MiB) was mapped and zeroed by the kernel page by page, about 60 000
+        // page faults for a 240 MB output
         let (spent_tx, spent) = sync_channel::<Batch>(IN_FLIGHT + 1);
         let handle = std::thread::Builder::new()
             .name("mcap writer".into())
