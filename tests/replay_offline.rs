@@ -238,16 +238,8 @@ fn every_crc_of_the_output_checks_out_with_the_mcap_package() {
         let out = d.join(format!("v_{c}"));
         replay_ok(&[os(&bag), os("-o"), os(&out), os("--quiet"), os("--compression"), os(c)]);
         let file = out.join(format!("v_{c}_0.mcap"));
-        let r = python()
-            .arg(peer_script("mcap_validate.py"))
-            .arg(&file)
-            .output()
-            .expect("run mcap_validate.py");
-        assert!(
-            r.status.success(),
-            "--compression {c}: the mcap package rejects the output: {}",
-            String::from_utf8_lossy(&r.stderr)
-        );
+        // fails (the mcap package's CRCValidationError) where a CRC does not match
+        let r = peer_ok("mcap_validate.py", &[file.as_os_str()]);
         let v: serde_json::Value = serde_json::from_slice(&r.stdout).expect("mcap_validate.py prints JSON");
         // 16 000 inputs passed through and a prediction for every sample after the first
         assert_eq!(v["messages"], 16_000 + 15_999, "--compression {c}: {v}");

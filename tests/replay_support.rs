@@ -17,18 +17,25 @@ use std::process::{Command, Output};
 /// Writes a bag with `tests/peers/bag_write.py` (rosbags) at `dir/name`.
 pub fn write_bag(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
     let out = dir.join(name);
+    let mut all = vec![out.as_os_str()];
+    all.extend(args.iter().map(std::ffi::OsStr::new));
+    peer_ok("bag_write.py", &all);
+    out
+}
+
+/// Runs the Python peer `tests/peers/SCRIPT ARGS` and asserts success: its output.
+pub fn peer_ok(script: &str, args: &[&std::ffi::OsStr]) -> Output {
     let r = python()
-        .arg(peer_script("bag_write.py"))
-        .arg(&out)
+        .arg(peer_script(script))
         .args(args)
         .output()
-        .expect("run bag_write.py");
+        .unwrap_or_else(|e| panic!("run {script}: {e}"));
     assert!(
         r.status.success(),
-        "bag_write.py failed: {}",
+        "{script} {args:?} failed: {}",
         String::from_utf8_lossy(&r.stderr)
     );
-    out
+    r
 }
 
 /// One prediction as rosbags read it back.
@@ -69,17 +76,7 @@ impl ReadBag {
 
 /// Reads a bag with rosbags (types from the bag's own embedded definitions).
 pub fn read_bag(path: &Path) -> ReadBag {
-    let r = python()
-        .arg(peer_script("bag_read.py"))
-        .arg(path)
-        .output()
-        .expect("run bag_read.py");
-    assert!(
-        r.status.success(),
-        "bag_read.py {} failed: {}",
-        path.display(),
-        String::from_utf8_lossy(&r.stderr)
-    );
+    let r = peer_ok("bag_read.py", &[path.as_os_str()]);
     parse_read_bag(&String::from_utf8_lossy(&r.stdout))
 }
 
