@@ -49,8 +49,13 @@ s = re.sub(r'\n\[\[(example|test|bench)\]\]\n(?:[^\[\n][^\n]*\n)*', '\n', s)
 open(p, 'w').write(s)
 PY
 fi
-sed -n '/^From /,$p' "$patch" | grep -q . && body=$(sed -n '/^From /,$p' "$patch") || body=$(cat "$patch")
-(cd "$src" && patch -p1 --quiet) <<<"$body"
+# a git format-patch is applied from its "From " line on; a plain diff whole (patch skips
+# the description above its first hunk)
+if grep -q '^From ' "$patch"; then
+  sed -n '/^From /,$p' "$patch" | (cd "$src" && patch -p1 --quiet)
+else
+  (cd "$src" && patch -p1 --quiet) <"$patch"
+fi
 if [ "${2:-}" = "--check" ]; then
   diff -r "$src" "vendor/$name" && echo "vendor/$name is $name $version + $patch"
   exit
