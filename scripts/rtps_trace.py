@@ -11,6 +11,9 @@ number; for HEARTBEAT, ACKNACK and GAP also the reader entity (`writer>reader`, 
 for ENTITYID_UNKNOWN) and the sequence numbers: HEARTBEAT `first..last`, ACKNACK
 `ack<BASE` and the requested ones `nack[a..b]` (none: `nack[]`, the preemptive or the
 all-received form), GAP `gap START`. Plain Python, no DDS libraries; stops after SECONDS.
+Its first line, `listening`, comes once the socket is bound: a caller waits for it before
+starting the participants (a loaded machine's Python can take more than a second to get
+there, and what went by before is not seen).
 """
 import socket
 import struct
@@ -53,8 +56,15 @@ def sequence_numbers(kind, body, le):
 def main():
     seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
     s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.htons(0x0003))
+    # a burst of discovery traffic must not overflow the socket while Python is busy
+    # (SO_RCVBUFFORCE, as root, is not capped by net.core.rmem_max)
+    try:
+        s.setsockopt(socket.SOL_SOCKET, getattr(socket, 'SO_RCVBUFFORCE', 33), 16 << 20)
+    except OSError:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 16 << 20)
     s.bind(('lo', 0))
     s.settimeout(0.2)
+    print('listening', flush=True)
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         try:

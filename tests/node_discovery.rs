@@ -32,7 +32,9 @@ use std::time::Duration;
 const BASE: u16 = 30;
 const STARTS: usize = 5;
 
-/// scripts/rtps_trace.py on lo for `seconds`, its lines as they come.
+/// scripts/rtps_trace.py on lo for `seconds`, its lines as they come, once its socket is
+/// bound (its first line, `listening`: a fixed sleep was not always enough on a loaded CI
+/// machine, and a trace that missed the start-up has no request to find).
 fn trace(seconds: f64) -> (Proc, Receiver<String>) {
     let mut child = Command::new("python3")
         .arg(root().join("scripts/rtps_trace.py"))
@@ -50,6 +52,12 @@ fn trace(seconds: f64) -> (Proc, Receiver<String>) {
             }
         }
     });
+    let first = rx.recv_timeout(Duration::from_secs(60));
+    assert_eq!(
+        first.as_deref(),
+        Ok("listening"),
+        "scripts/rtps_trace.py did not bind its socket"
+    );
     (Proc(child), rx)
 }
 
@@ -107,7 +115,6 @@ fn the_node_requests_fast_dds_sedp_data_on_its_first_heartbeat() {
         // past Fast DDS's initial announcements (about 0.5 s); its next one is 3 s after them
         std::thread::sleep(Duration::from_secs(2));
         let (tracer, rx) = trace(8.0);
-        std::thread::sleep(Duration::from_millis(500)); // python up, socket bound
         let node = NodeProc::start(d, &["-p", "inputs.timeout:=100.0"]);
         // the first prediction follows the node's request for the SEDP data; a slow
         // (1.1 s late) start still gets there
@@ -202,7 +209,6 @@ fn a_request_that_came_before_the_writer_proxy_is_requested_on_the_match() {
         // (sent, answered) of each call, CLOCK_MONOTONIC seconds like the trace's
         let mut calls: Vec<(f64, f64)> = Vec::new();
         let (tracer, rx) = trace(60.0);
-        std::thread::sleep(Duration::from_millis(500)); // python up, socket bound
         let first = format!("{}", 50 + CALLS * round);
         let set = PeerProc::start(
             "startup_peer.py",
