@@ -413,3 +413,79 @@ fn a_steep_smooth_stall_angle_is_refined_between_the_table_nodes() {
     assert!(cl <= 1e-4 && sf <= 1e-4, "C_L {cl:.2e} or stall fraction {sf:.2e} off");
     assert!(cl_max.0 <= 1e-4, "C_L,max off by {:.2e} at {} m/s", cl_max.0, cl_max.1);
 }
+
+#[test]
+fn alpha_clmax_is_off_only_where_two_maxima_tie() {
+    // α_CLmax is the α of the largest C_L. Where C_L(α) has two local maxima whose C_L cross
+    // in speed, it jumps from one to the other (by 0.01–0.6° on these geometries), and the
+    // fast path, whose C_L is right to ~1e-6, puts the jump where its own C_L cross: near
+    // the direct computation's jump, but not on it where they cross at a shallow angle in
+    // speed (a scan with the direct jumps bisected, 2026-12-24: α_CLmax more than 0.01° off
+    // over 1.4e-2 of the ln U range 0.05–20 m/s on the hydrofoil, 71 jumps, up to 0.57° at
+    // 10.09 m/s; 2.4e-3 of it on the default flipper, 1.4e-3 on the UUV fin, 4.3e-3 on the
+    // table wing). Placing each jump by the direct computation at build time (one
+    // separation search per station at each jump, a C_L correction to both maxima around
+    // it) doubled the hydrofoil's build (1.6 → 3.2 s, over the 2 s budget) and still left
+    // 0.85 % of the range off: the jumps come in chains of three and more maxima within
+    // 1e-6 of each other. What holds, and is asserted here: wherever α_CLmax is more than
+    // 0.01° off, the fast α_CLmax is a maximum of (nearly) the same height, the direct C_L
+    // at it within 2e-5 (a fifth of the C_L tolerance) of the direct C_L,max (measured in
+    // those windows: 5.5e-6 hydrofoil, 1.0e-5 default, 2.7e-6 UUV fin, 9.1e-7 table wing).
+    // The speeds probed: both sides of every jump of the fast α_CLmax beyond 0.01° in a
+    // scan of 100 000 speeds, at ±5e-4 in ln U (inside most windows on one side).
+    for (label, p) in [
+        ("default", ModelParams::default()),
+        ("hydrofoil", planforms::hydrofoil()),
+        ("UUV fin", planforms::uuv_fin()),
+        ("table wing", planforms::table_wing()),
+    ] {
+        let m = Model::new(&p).unwrap();
+        let s = m.table_speeds();
+        let (lo, hi) = (s[0].ln(), (s[s.len() - 1] * 0.9999).ln());
+        let n = 100_000;
+        let fast = |u: f64| m.evaluate(u, 0.0).unwrap().summary;
+        let mut jumps = Vec::new();
+        let mut prev = fast(lo.exp()).alpha_clmax;
+        for k in 1..=n {
+            let u = (lo + (hi - lo) * k as f64 / n as f64).exp();
+            let a = fast(u).alpha_clmax;
+            if (a - prev).abs().to_degrees() > 0.01 {
+                jumps.push(u);
+            }
+            prev = a;
+        }
+        let (mut probed, mut off, mut worst_gap, mut worst_deg) = (0, 0, 0.0f64, 0.0f64);
+        for &u in &jumps {
+            for r in [-5e-4, 5e-4] {
+                let v = u * f64::exp(r);
+                if v.ln() <= lo || v.ln() >= hi {
+                    continue;
+                }
+                probed += 1;
+                let f = fast(v);
+                let d = m.curve(v, &[f.alpha_clmax]).unwrap();
+                let e = (f.alpha_clmax - d.summary.alpha_clmax).abs().to_degrees();
+                if e <= 0.01 {
+                    continue;
+                }
+                off += 1;
+                let gap = d.summary.cl_max - d.points[0].lift_coefficient;
+                assert!(
+                    gap <= 2e-5,
+                    "{label}, U = {v}: the fast alpha_CLmax {} deg is {e} deg off the direct {} deg, \
+                     and the direct C_L there is {gap:e} below C_L,max: not a tie",
+                    f.alpha_clmax.to_degrees(),
+                    d.summary.alpha_clmax.to_degrees()
+                );
+                worst_gap = worst_gap.max(gap);
+                worst_deg = worst_deg.max(e);
+            }
+        }
+        eprintln!(
+            "{label}: {} jumps of the fast alpha_CLmax beyond 0.01 deg; of {probed} speeds next to them \
+             {off} off by more than 0.01 deg (worst {worst_deg:.3} deg), the direct C_L there at most \
+             {worst_gap:.1e} below C_L,max",
+            jumps.len()
+        );
+    }
+}
