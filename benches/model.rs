@@ -1,7 +1,8 @@
 //! Model benchmark (issue: per-cycle speed). Run: `cargo bench --bench model`.
 //!
-//! On the default humpback parameters and on the rectangular tubercled hydrofoil of
-//! tests/model_cases.rs (span bumps) it measures, in one run each:
+//! On the default humpback parameters, on the rectangular tubercled hydrofoil of
+//! tests/model_cases.rs (span bumps) and on its UUV fin (tapered, wall mount) and table
+//! planform (theta bumps) it measures, in one run each:
 //!   (a) the per-cycle query `Model::evaluate` with U and α changing every call
 //!       (seeded pseudo-random U in [0.5, 4] m/s, α in [−20°, 25°]);
 //!   (b) one direct evaluation `Model::evaluate_direct` (a fresh separation search at every
@@ -9,7 +10,7 @@
 //!       (b1) the same on one thread, like (a);
 //!   (c) building the model from parameters (`Model::new`).
 //! and prints medians, the ratios (b)/(a) and (b1)/(a) and the accuracy of (a) against (b)
-//! at the same queries. Targets: (a) ≤ 2 µs median, (b)/(a) ≥ 10 000, (c) ≤ 2 s. (b) and
+//! at the same queries. Targets: (a) ≤ 2 µs median (issue 11: ≤ 1 µs), (b)/(a) ≥ 10 000, (c) ≤ 2 s. (b) and
 //! (b1) alternate query by query, so that both see the same machine.
 //! `FLIPPER_LIFT_BENCH_QUICK=1` shortens it.
 
@@ -120,6 +121,8 @@ fn main() {
             "rectangular hydrofoil, span bumps (tests/model_cases.rs)",
             cases::hydrofoil(),
         ),
+        ("UUV fin, tapered 0.5, wall mount, span bumps", cases::uuv_fin()),
+        ("table planform, theta bumps", cases::table_wing()),
     ] {
         let (model, build, (direct, direct1), per_cycle, (dcl, dsf, dang, dcd)) = measure(&p, quick);
         println!(
@@ -137,7 +140,7 @@ fn main() {
         );
         println!("(b1) direct, one thread       median {:>10.3} ms", direct1 * 1e3);
         println!(
-            "(a) per-cycle evaluate        median {:>10.3} us   target <= 2 us",
+            "(a) per-cycle evaluate        median {:>10.3} us   target <= 2 us (issue 8), <= 1 us (issue 11)",
             per_cycle * 1e6
         );
         println!(
