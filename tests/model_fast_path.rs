@@ -427,7 +427,11 @@ fn alpha_clmax_is_off_only_where_two_maxima_tie() {
     // separation search per station at each jump, a C_L correction to both maxima around
     // it) doubled the hydrofoil's build (1.6 → 3.2 s, over the 2 s budget) and still left
     // 0.85 % of the range off: the jumps come in chains of three and more maxima within
-    // 1e-6 of each other. What holds, and is asserted here: wherever α_CLmax is more than
+    // 1e-6 of each other. Taking the candidates' C_L at the sub-nodes around the ties from
+    // the direct stall angles (right to 1e-9) changed nothing: near maximum lift C_L(α) is
+    // flat to 1e-5 over 0.1–0.2° with 6–16 local maxima (cell breakpoints) within 3e-5 of
+    // the largest, which changes between sub-nodes (docs/model.md). What holds, and is
+    // asserted here: wherever α_CLmax is more than
     // 0.01° off, the fast α_CLmax is a maximum of (nearly) the same height, the direct C_L
     // at it within 2e-5 (a fifth of the C_L tolerance) of the direct C_L,max (measured in
     // those windows: 5.5e-6 hydrofoil, 1.0e-5 default, 2.7e-6 UUV fin, 9.1e-7 table wing).
