@@ -493,3 +493,66 @@ fn alpha_clmax_is_off_only_where_two_maxima_tie() {
         );
     }
 }
+
+#[test]
+fn fast_path_matches_direct_at_random_speeds_and_angles() {
+    // The other fast-path tests sample two fixed positions of every table interval; here a
+    // seeded xorshift draws (U, α) anywhere in 0.05–20 m/s (log-uniform) and ±30°, on the
+    // default flipper and the three issue-8 geometries: C_L and stall fraction within 1e-4,
+    // C_D within 1e-5, α_onset and α_full within 0.01°, C_L,max within 1e-4, and α_CLmax
+    // within 0.01° or, at a tie of two maxima, on one whose direct C_L is within 2e-5 of
+    // C_L,max (see the test above). A probe of 300 draws each (2026-12-24): worst |dC_L|
+    // 2.7e-6, stall fraction 2.3e-5, C_D 7.6e-8, α_onset/α_full 9.9e-4°, C_L,max 5.7e-6;
+    // α_CLmax beyond 0.01° at 7 of 300 hydrofoil draws, 1 default, 1 table wing, 0 UUV fin.
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut uniform = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for (label, p) in [
+        ("default", ModelParams::default()),
+        ("hydrofoil", planforms::hydrofoil()),
+        ("UUV fin", planforms::uuv_fin()),
+        ("table wing", planforms::table_wing()),
+    ] {
+        let m = Model::new(&p).unwrap();
+        let (mut cl, mut sf, mut cd, mut deg, mut clm, mut ties) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0);
+        for _ in 0..60 {
+            let u = (0.05f64.ln() + uniform() * 400f64.ln()).exp();
+            let a = (-30.0 + 60.0 * uniform()).to_radians();
+            let f = m.evaluate(u, a).unwrap();
+            let d = m.evaluate_direct(u, a).unwrap();
+            let (fs, ds) = (f.summary, d.summary);
+            cl = cl.max((f.lift_coefficient - d.lift_coefficient).abs());
+            sf = sf.max((f.stall_fraction - d.stall_fraction).abs());
+            cd = cd.max((f.drag_coefficient - d.drag_coefficient).abs());
+            clm = clm.max((fs.cl_max - ds.cl_max).abs());
+            for (p, q) in [(fs.alpha_onset, ds.alpha_onset), (fs.alpha_full, ds.alpha_full)] {
+                deg = deg.max((p - q).abs().to_degrees());
+            }
+            if (fs.alpha_clmax - ds.alpha_clmax).abs().to_degrees() > 0.01 {
+                let at = m.curve(u, &[fs.alpha_clmax]).unwrap().points[0].lift_coefficient;
+                assert!(
+                    ds.cl_max - at <= 2e-5,
+                    "{label}, U = {u}: alpha_CLmax {} deg against {} deg, not a tie (C_L {:e} below)",
+                    fs.alpha_clmax.to_degrees(),
+                    ds.alpha_clmax.to_degrees(),
+                    ds.cl_max - at
+                );
+                ties += 1;
+            }
+        }
+        eprintln!(
+            "{label}, 60 random (U, alpha): |dC_L| {cl:.1e}, |d stall fraction| {sf:.1e}, |dC_D| {cd:.1e}, \
+             |d alpha_onset, alpha_full| {deg:.1e} deg, |dC_L,max| {clm:.1e}; {ties} ties"
+        );
+        assert!(
+            cl <= 1e-4 && sf <= 1e-4 && clm <= 1e-4,
+            "{label}: {cl:e} {sf:e} {clm:e}"
+        );
+        assert!(cd <= 1e-5, "{label}: |dC_D| {cd:e}");
+        assert!(deg <= 0.01, "{label}: derived angles {deg} deg off");
+    }
+}
