@@ -52,13 +52,14 @@ fn trace(seconds: f64) -> (Proc, Receiver<String>) {
             }
         }
     });
+    let tracer = Proc(child); // killed on drop, also if the assertion below fails
     let first = rx.recv_timeout(Duration::from_secs(60));
     assert_eq!(
         first.as_deref(),
         Ok("listening"),
         "scripts/rtps_trace.py did not bind its socket"
     );
-    (Proc(child), rx)
+    (tracer, rx)
 }
 
 /// Fields of a trace line: source GUID prefix (first 4 bytes), destination port, rest.
