@@ -10,8 +10,8 @@
 //!       (b1) the same on one thread, like (a);
 //!   (c) building the model from parameters (`Model::new`).
 //! and prints medians, the ratios (b)/(a) and (b1)/(a) and the accuracy of (a) against (b)
-//! at the same queries. Targets: (a) ≤ 2 µs median (issue 11: ≤ 1 µs), (b)/(a) ≥ 10 000, (c) ≤ 2 s. (b) and
-//! (b1) alternate query by query, so that both see the same machine.
+//! at the same queries. Targets: (a) ≤ 2 µs median (issue 11: ≤ 1 µs), (b)/(a) ≥ 10 000,
+//! (c) ≤ 2 s. (b) and (b1) alternate query by query, so that both see the same machine.
 //! `FLIPPER_LIFT_BENCH_QUICK=1` shortens it.
 
 use flipper_lift::model::{with_build_workers, Model, ModelParams};

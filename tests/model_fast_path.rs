@@ -414,6 +414,23 @@ fn a_steep_smooth_stall_angle_is_refined_between_the_table_nodes() {
     assert!(cl_max.0 <= 1e-4, "C_L,max off by {:.2e} at {} m/s", cl_max.0, cl_max.1);
 }
 
+/// The default flipper and the three issue-8 geometries of tests/model_cases.rs.
+fn four_geometries() -> [(&'static str, ModelParams); 4] {
+    [
+        ("default", ModelParams::default()),
+        ("hydrofoil", planforms::hydrofoil()),
+        ("UUV fin", planforms::uuv_fin()),
+        ("table wing", planforms::table_wing()),
+    ]
+}
+
+/// The direct computation's derived angles at `u`, and how far its C_L at `alpha` lies below
+/// its C_L,max (what a wrong pick of α_CLmax costs).
+fn direct_at(m: &Model, u: f64, alpha: f64) -> (flipper_lift::model::StallSummary, f64) {
+    let d = m.curve(u, &[alpha]).unwrap();
+    (d.summary, d.summary.cl_max - d.points[0].lift_coefficient)
+}
+
 #[test]
 fn alpha_clmax_is_off_only_where_two_maxima_tie() {
     // α_CLmax is the α of the largest C_L. Where C_L(α) has two local maxima whose C_L cross
@@ -437,12 +454,7 @@ fn alpha_clmax_is_off_only_where_two_maxima_tie() {
     // those windows: 5.5e-6 hydrofoil, 1.0e-5 default, 2.7e-6 UUV fin, 9.1e-7 table wing).
     // The speeds probed: both sides of every jump of the fast α_CLmax beyond 0.01° in a
     // scan of 100 000 speeds, at ±5e-4 in ln U (inside most windows on one side).
-    for (label, p) in [
-        ("default", ModelParams::default()),
-        ("hydrofoil", planforms::hydrofoil()),
-        ("UUV fin", planforms::uuv_fin()),
-        ("table wing", planforms::table_wing()),
-    ] {
+    for (label, p) in four_geometries() {
         let m = Model::new(&p).unwrap();
         let s = m.table_speeds();
         let (lo, hi) = (s[0].ln(), (s[s.len() - 1] * 0.9999).ln());
@@ -467,19 +479,18 @@ fn alpha_clmax_is_off_only_where_two_maxima_tie() {
                 }
                 probed += 1;
                 let f = fast(v);
-                let d = m.curve(v, &[f.alpha_clmax]).unwrap();
-                let e = (f.alpha_clmax - d.summary.alpha_clmax).abs().to_degrees();
+                let (d, gap) = direct_at(&m, v, f.alpha_clmax);
+                let e = (f.alpha_clmax - d.alpha_clmax).abs().to_degrees();
                 if e <= 0.01 {
                     continue;
                 }
                 off += 1;
-                let gap = d.summary.cl_max - d.points[0].lift_coefficient;
                 assert!(
                     gap <= 2e-5,
                     "{label}, U = {v}: the fast alpha_CLmax {} deg is {e} deg off the direct {} deg, \
                      and the direct C_L there is {gap:e} below C_L,max: not a tie",
                     f.alpha_clmax.to_degrees(),
-                    d.summary.alpha_clmax.to_degrees()
+                    d.alpha_clmax.to_degrees()
                 );
                 worst_gap = worst_gap.max(gap);
                 worst_deg = worst_deg.max(e);
@@ -511,12 +522,7 @@ fn fast_path_matches_direct_at_random_speeds_and_angles() {
         x ^= x << 17;
         (x >> 11) as f64 / (1u64 << 53) as f64
     };
-    for (label, p) in [
-        ("default", ModelParams::default()),
-        ("hydrofoil", planforms::hydrofoil()),
-        ("UUV fin", planforms::uuv_fin()),
-        ("table wing", planforms::table_wing()),
-    ] {
+    for (label, p) in four_geometries() {
         let m = Model::new(&p).unwrap();
         let (mut cl, mut sf, mut cd, mut deg, mut clm, mut ties) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0);
         for _ in 0..60 {
@@ -533,13 +539,12 @@ fn fast_path_matches_direct_at_random_speeds_and_angles() {
                 deg = deg.max((p - q).abs().to_degrees());
             }
             if (fs.alpha_clmax - ds.alpha_clmax).abs().to_degrees() > 0.01 {
-                let at = m.curve(u, &[fs.alpha_clmax]).unwrap().points[0].lift_coefficient;
+                let (_, gap) = direct_at(&m, u, fs.alpha_clmax);
                 assert!(
-                    ds.cl_max - at <= 2e-5,
-                    "{label}, U = {u}: alpha_CLmax {} deg against {} deg, not a tie (C_L {:e} below)",
+                    gap <= 2e-5,
+                    "{label}, U = {u}: alpha_CLmax {} deg against {} deg, not a tie (C_L {gap:e} below)",
                     fs.alpha_clmax.to_degrees(),
-                    ds.alpha_clmax.to_degrees(),
-                    ds.cl_max - at
+                    ds.alpha_clmax.to_degrees()
                 );
                 ties += 1;
             }
