@@ -85,35 +85,64 @@ fn beyond_stall_every_section_carries_the_post_stall_lift() {
     }
 }
 
+/// Σ l dy over the rows, the cell widths from the rows alone: θ_j = acos(y_j/s) cell-centred
+/// over the M stations of the span −s…s, dy = s sin θ_j π/M.
+fn rows_lift(rows: &[Vec<f64>], s: f64, m: usize) -> f64 {
+    rows.iter()
+        .map(|r| r[7] * s * (r[0] / s).acos().sin() * std::f64::consts::PI / m as f64)
+        .sum()
+}
+
+/// The lift column of `curve --csv ARGS` (one angle).
+fn curve_lift(args: &[&str]) -> f64 {
+    let out = bin().args(["curve", "--csv"]).args(args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    text.lines().nth(1).unwrap().split(',').nth(3).unwrap().parse().unwrap()
+}
+
 #[test]
 fn span_lift_sums_to_the_curve_lift() {
-    // cell widths from the rows alone: θ_j = acos(y_j/s) cell-centred, dy = s sin θ_j π/M
     for (extra, alpha) in [(vec![], "9"), (vec!["--set", "bumps.amplitude=0.1"], "13.5")] {
         let mut args = vec!["--speed", "1.5", "--alpha-deg", alpha];
         args.extend(extra.iter().copied());
         let rows = span_csv(&args);
-        let m = rows.len() as f64;
-        let total: f64 = rows
-            .iter()
-            .map(|r| r[7] * S * (r[0] / S).acos().sin() * std::f64::consts::PI / m)
-            .sum();
-        let mut c = bin();
-        c.args(["curve", "--csv", "--speed", "1.5", "--alpha-deg", alpha])
-            .args(&extra);
-        let out = c.output().unwrap();
-        assert!(out.status.success());
-        let text = String::from_utf8(out.stdout).unwrap();
-        let row: Vec<f64> = text
-            .lines()
-            .nth(1)
-            .unwrap()
-            .split(',')
-            .map(|v| v.parse().unwrap())
-            .collect();
-        let lift = row[3];
+        let total = rows_lift(&rows, S, rows.len());
+        let lift = curve_lift(&args);
         assert!(
             (total - lift).abs() < 1e-6 * lift.abs(),
             "alpha {alpha}: span rows sum to {total} N, curve says {lift} N"
+        );
+    }
+}
+
+#[test]
+fn a_wall_fin_is_shown_root_to_tip_and_its_rows_sum_to_its_lift() {
+    // params/uuv_fin.yaml: one fin on a hull (wing.mount wall). Its rows are the fin only,
+    // 0 < y < s (the half y < 0 is the hull's mirror image), and they integrate to the lift
+    // `curve` reports for the fin: half the mirrored pair's (MODEL.md §9)
+    const S_FIN: f64 = 0.2; // wing.semi_span of params/uuv_fin.yaml
+    for alpha in ["8", "-15"] {
+        let args = [
+            "--params",
+            "params/uuv_fin.yaml",
+            "--speed",
+            "1.5",
+            "--alpha-deg",
+            alpha,
+        ];
+        let rows = span_csv(&args);
+        assert!(rows.len() > 10);
+        assert!(
+            rows.iter().all(|r| r[0] > 0.0 && r[0] < S_FIN),
+            "alpha {alpha}: a row outside the fin (0, s)"
+        );
+        // the pair's M stations: the fin holds half of them
+        let total = rows_lift(&rows, S_FIN, 2 * rows.len());
+        let lift = curve_lift(&args);
+        assert!(
+            (total - lift).abs() < 1e-6 * lift.abs(),
+            "alpha {alpha}: the fin's rows sum to {total} N, curve says {lift} N"
         );
     }
 }

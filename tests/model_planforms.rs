@@ -366,6 +366,69 @@ fn wall_mount_halves_lift_drag_and_area_and_keeps_the_coefficients() {
 }
 
 #[test]
+fn a_wall_fins_span_picture_is_the_fin_root_to_tip() {
+    // wall mount (MODEL.md §9): the fin is the half y ≥ 0 of the mirrored pair; its rows are
+    // the free pair's rows at y > 0 value for value, and they integrate to the fin's totals
+    // as evaluate_direct reports them (its per-station shares, not the span rows): half the
+    // free pair's lift and drag, M_root the free pair's half-span moment. Folded (an even
+    // station count) and unfolded with a station at the root (odd: half its width is the fin's).
+    for stations in [360, 361] {
+        let mut wall = uuv_fin();
+        wall.numerics.stations = stations;
+        let mut free = wall.clone();
+        free.wing.mount = Mount::Free;
+        let mw = Model::without_speed_table(&wall, Downwash::Full).unwrap();
+        let mf = Model::without_speed_table(&free, Downwash::Full).unwrap();
+        assert_eq!(mw.is_folded(), stations % 2 == 0);
+        for (u, deg) in [(2.0, 6.0), (1.5, 14.0), (0.7, -20.0)] {
+            let a = f64::to_radians(deg);
+            let (sw, sf) = (mw.span(u, a).unwrap(), mf.span(u, a).unwrap());
+            let (tw, tf) = (mw.evaluate_direct(u, a).unwrap(), mf.evaluate_direct(u, a).unwrap());
+            let label = format!("{stations} stations, {u} m/s, {deg} deg");
+            assert_eq!(sw.len(), stations.div_ceil(2), "{label}");
+            assert!(sw.iter().all(|x| x.y >= 0.0), "{label}: a row inside the hull");
+            assert!(sw.windows(2).all(|w| w[0].y < w[1].y), "{label}: ascending y");
+            let free_half: Vec<_> = sf.iter().filter(|x| x.y > 1e-12).collect();
+            let fin: Vec<_> = sw.iter().filter(|x| x.y > 0.0).collect();
+            assert_eq!(fin.len(), free_half.len(), "{label}");
+            for (w, f) in fin.iter().zip(&free_half) {
+                assert_eq!((w.y, w.width, w.chord), (f.y, f.width, f.chord), "{label}");
+                assert!((w.lift_per_span - f.lift_per_span).abs() <= 1e-12 * f.lift_per_span.abs().max(1.0));
+            }
+            if stations % 2 == 1 {
+                let root = &sw[0];
+                let mid = &sf[stations / 2];
+                assert_eq!(root.y, 0.0, "{label}: the root station");
+                assert!(
+                    (root.width - 0.5 * mid.width).abs() < 1e-15,
+                    "{label}: half the root cell"
+                );
+            }
+            let lift: f64 = sw.iter().map(|x| x.lift_per_span * x.width).sum();
+            let drag: f64 = sw.iter().map(|x| x.drag_per_span * x.width).sum();
+            let mom: f64 = sw.iter().map(|x| x.lift_per_span * x.y * x.width).sum();
+            // summation order only
+            assert!(
+                (lift - tw.lift).abs() < 1e-10 * tw.lift.abs(),
+                "{label}: {lift} vs {}",
+                tw.lift
+            );
+            assert!(
+                (drag - tw.drag).abs() < 1e-10 * tw.drag.abs(),
+                "{label}: {drag} vs {}",
+                tw.drag
+            );
+            assert!(
+                (mom - tw.root_bending_moment).abs() < 1e-10 * mom.abs(),
+                "{label}: {mom} vs {}",
+                tw.root_bending_moment
+            );
+            assert!((tw.lift - 0.5 * tf.lift).abs() < 1e-10 * tf.lift.abs(), "{label}");
+        }
+    }
+}
+
+#[test]
 fn span_stations_sum_to_the_totals() {
     // Σ width · (per-span value) over −s…s is the full-span lift and drag, and Σ over y > 0
     // of l·y·width is M_root, for a folded wing (span bumps) and an unfolded one (odd k)

@@ -1,6 +1,8 @@
 //! `flipper_lift span`: the spanwise picture at one operating point (U, α), one row per
-//! station over the whole span −s…s, computed directly (a fresh separation search at every
-//! station): where the fin stalls first, and how the lift is spread along it.
+//! station, computed directly (a fresh separation search at every station): where the fin
+//! stalls first, and how the lift is spread along it. The rows cover the wing the lift is
+//! reported for: the whole span −s…s for `wing.mount free`, the fin from root to tip
+//! (0…s) for `wall` (see [`crate::model::Model::span`]).
 
 use super::error::{arg, build, Result};
 use super::plot::{write_svg, Panel, Series, COLORS};

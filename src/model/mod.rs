@@ -1915,9 +1915,10 @@ impl Model {
 /// One station of the spanwise picture at one operating point ([`Model::span`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpanStation {
-    /// y = s cos θ, m (−s…s; the mirrored half of a folded wing included).
+    /// y = s cos θ, m (−s…s, the mirrored half of a folded wing included; 0…s for a `wall`
+    /// fin).
     pub y: f64,
-    /// Width of the station's cell dy, m (Σ width · per-span value = the full-span total).
+    /// Width of the station's cell dy, m (Σ width · per-span value = the reported total).
     pub width: f64,
     /// Local chord c = c_s (1 + ηS), m.
     pub chord: f64,
@@ -1938,10 +1939,13 @@ pub struct SpanStation {
 }
 
 impl Model {
-    /// The spanwise picture at (U, α): one entry per station over the whole span −s…s
-    /// (ascending y), by the direct computation (a fresh separation search per station).
-    /// The per-span values integrate (Σ width · value) to the full-span lift and drag of
-    /// [`Model::evaluate_direct`] (for a `wall` mount, to twice the reported fin's values).
+    /// The spanwise picture at (U, α) of the wing the model reports on, by the direct
+    /// computation (a fresh separation search per station), in ascending y: one entry per
+    /// station over the whole span −s…s for a `free` mount; for a `wall` mount only the fin
+    /// itself, root to tip (y ≥ 0: the half y < 0 is its mirror image in the hull; a station
+    /// at the root, which an odd station count on an unfolded wing has, at y = 0 with half its
+    /// width). Either way the per-span values integrate (Σ width · value) to the lift and drag
+    /// [`Model::evaluate_direct`] reports (the fin's for `wall`).
     pub fn span(&self, flow_speed: f64, alpha: f64) -> Result<Vec<SpanStation>, QueryError> {
         check_query(flow_speed, alpha)?;
         let (u, _) = self.stall_speed(flow_speed);
@@ -1976,6 +1980,16 @@ impl Model {
             out.extend((0..n).map(|j| one(j, -self.wing.stations[j].y)));
         }
         out.extend((0..n).rev().map(|j| one(j, self.wing.stations[j].y)));
+        if self.params.wing.mount == Mount::Wall {
+            // the fin: y ≥ 0, a station at the root (θ = π/2 up to rounding, as the wing's
+            // own share of the half y > 0 takes it) half inside the hull
+            let root = 1e-12 * self.params.wing.semi_span;
+            out.retain(|s| s.y > -root);
+            for s in out.iter_mut().filter(|s| s.y.abs() <= root) {
+                s.y = 0.0;
+                s.width *= 0.5;
+            }
+        }
         Ok(out)
     }
 }
