@@ -70,6 +70,33 @@ fn curve_table_has_the_summary_and_set_works() {
 }
 
 #[test]
+fn a_low_aspect_ratio_is_noted_never_refused() {
+    // smooth rectangular wing: A = 2 s c0, AR = (2s)²/A = 2s/c0 (MODEL.md §9), c0 = 0.751420 m
+    // (the default); below 4 `curve` and `span` say so once on stderr and still answer
+    let c0 = 0.751_420_059_187_965;
+    for (cmd, semi_span) in [("curve", 0.3), ("curve", 1.4), ("curve", 1.6), ("span", 1.4)] {
+        let s = semi_span.to_string();
+        let out = bin()
+            .args([cmd, "--alpha-deg", "5", "--set", "wing.planform=rectangular"])
+            .args(["--set", "bumps.amplitude=0", "--set", &format!("wing.semi_span={s}")])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let err = String::from_utf8(out.stderr).unwrap();
+        let ar = 2.0 * semi_span / c0;
+        let note = format!("note: aspect ratio {ar:.2} < 4: the lifting line loses accuracy");
+        assert_eq!(
+            err.matches("aspect ratio").count(),
+            usize::from(ar < 4.0),
+            "{cmd} s = {s}: {err}"
+        );
+        if ar < 4.0 {
+            assert!(err.contains(&note), "{cmd} s = {s}: no '{note}' in {err}");
+        }
+    }
+}
+
+#[test]
 fn bad_arguments_are_named_errors() {
     for (args, needle) in [
         (vec!["curve", "--set", "wing.span=3"], "wing.span"),

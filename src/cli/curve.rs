@@ -112,6 +112,7 @@ pub fn run(a: CurveArgs) -> Result<()> {
     let alphas_deg = parse_angles_deg(&a.alpha_deg)?;
     let alphas: Vec<f64> = alphas_deg.iter().map(|d| d.to_radians()).collect();
     let model = Model::without_speed_table(&params, a.downwash.into()).map_err(build)?;
+    super::note_aspect_ratio(&model);
     let curve = model.curve(a.fin.speed, &alphas)?;
     let mut out = String::new();
     if a.csv {

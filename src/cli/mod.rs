@@ -46,6 +46,14 @@ pub fn load_config_noting(file: Option<&Path>, sets: &[String]) -> Result<Loaded
     Ok(l)
 }
 
+/// Tells stderr once when the wing's aspect ratio is below 4, where the lifting line loses
+/// accuracy (MODEL.md §9: flagged, never refused), as the node's diagnostics do.
+pub fn note_aspect_ratio(model: &crate::model::Model) {
+    if let Some(w) = crate::core::diagnostics::low_aspect_ratio(model.aspect_ratio()) {
+        eprintln!("flipper_lift: note: {w}");
+    }
+}
+
 /// Which params files a load read, for the one line every command and the node print.
 pub fn loaded_from(l: &Loaded) -> String {
     if l.files.is_empty() {

@@ -41,6 +41,7 @@ pub fn run(a: SpanArgs) -> Result<()> {
     }
     let alpha = a.alpha_deg.to_radians();
     let model = Model::without_speed_table(&params, Downwash::Full).map_err(build)?;
+    super::note_aspect_ratio(&model);
     let rows = model.span(a.fin.speed, alpha)?;
     let mut out = String::new();
     if a.csv {

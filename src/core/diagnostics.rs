@@ -47,6 +47,16 @@ pub struct DiagnosticArray {
 /// Below this aspect ratio the lifting line loses accuracy (MODEL.md §9).
 pub const MIN_ASPECT_RATIO: f64 = 4.0;
 
+/// The warning for an aspect ratio below [`MIN_ASPECT_RATIO`] (flagged, never refused:
+/// MODEL.md §9), as the node's diagnostics and the `curve` and `span` commands give it.
+pub fn low_aspect_ratio(aspect_ratio: f64) -> Option<String> {
+    (aspect_ratio < MIN_ASPECT_RATIO).then(|| {
+        format!(
+            "aspect ratio {aspect_ratio:.2} < {MIN_ASPECT_RATIO}: the lifting line loses accuracy (MODEL.md section 9)"
+        )
+    })
+}
+
 /// What the DDS adapter saw of one input's publishers at a diagnostics tick.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct InputLink {
@@ -273,14 +283,8 @@ pub fn status(
                 p.validity_number
             ),
         )
-    } else if stats.aspect_ratio < MIN_ASPECT_RATIO {
-        (
-            DiagnosticStatus::WARN,
-            format!(
-                "aspect ratio {:.2} < {MIN_ASPECT_RATIO}: the lifting line loses accuracy (MODEL.md section 9)",
-                stats.aspect_ratio
-            ),
-        )
+    } else if let Some(w) = low_aspect_ratio(stats.aspect_ratio) {
+        (DiagnosticStatus::WARN, w)
     } else {
         (DiagnosticStatus::OK, "ok".into())
     };
