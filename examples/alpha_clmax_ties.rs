@@ -27,17 +27,8 @@ fn main() {
     let m = Model::new(&p).expect("model");
     let fast = |u: f64| m.evaluate(u, 0.0).expect("fast").summary.alpha_clmax;
     let direct = |u: f64| m.curve(u, &[0.0]).expect("direct").summary.alpha_clmax;
-    let (n, lo, hi) = (400_000, 0.05f64.ln(), 20f64.ln());
-    let mut jumps = Vec::new();
-    let mut prev = (lo.exp(), fast(lo.exp()));
-    for k in 1..=n {
-        let u = (lo + (hi - lo) * k as f64 / n as f64).exp();
-        let a = fast(u);
-        if (a - prev.1).abs().to_degrees() > 0.01 {
-            jumps.push((prev.0, u));
-        }
-        prev = (u, a);
-    }
+    let (lo, hi) = (0.05f64.ln(), 20f64.ln());
+    let jumps = cases::alpha_clmax_jumps(&m, (lo, hi), 400_000);
     println!("{which}: {} jumps of the fast alpha_CLmax beyond 0.01 deg", jumps.len());
     let (mut total, mut widest, mut worst_deg, mut worst_gap) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for &(a, b) in &jumps {

@@ -49,3 +49,21 @@ pub fn table_wing() -> ModelParams {
     };
     p
 }
+
+/// Where the per-cycle α_CLmax jumps by more than 0.01° in a scan of `n` log-spaced speeds
+/// over e^lo…e^hi: (the speed before, the speed after) of each jump (the ties of two maxima
+/// of C_L(α), docs/model.md).
+pub fn alpha_clmax_jumps(m: &Model, (lo, hi): (f64, f64), n: usize) -> Vec<(f64, f64)> {
+    let fast = |u: f64| m.evaluate(u, 0.0).expect("fast path").summary.alpha_clmax;
+    let mut jumps = Vec::new();
+    let mut prev = (lo.exp(), fast(lo.exp()));
+    for k in 1..=n {
+        let u = (lo + (hi - lo) * k as f64 / n as f64).exp();
+        let a = fast(u);
+        if (a - prev.1).abs().to_degrees() > 0.01 {
+            jumps.push((prev.0, u));
+        }
+        prev = (u, a);
+    }
+    jumps
+}

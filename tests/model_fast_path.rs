@@ -458,20 +458,10 @@ fn alpha_clmax_is_off_only_where_two_maxima_tie() {
         let m = Model::new(&p).unwrap();
         let s = m.table_speeds();
         let (lo, hi) = (s[0].ln(), (s[s.len() - 1] * 0.9999).ln());
-        let n = 100_000;
         let fast = |u: f64| m.evaluate(u, 0.0).unwrap().summary;
-        let mut jumps = Vec::new();
-        let mut prev = fast(lo.exp()).alpha_clmax;
-        for k in 1..=n {
-            let u = (lo + (hi - lo) * k as f64 / n as f64).exp();
-            let a = fast(u).alpha_clmax;
-            if (a - prev).abs().to_degrees() > 0.01 {
-                jumps.push(u);
-            }
-            prev = a;
-        }
+        let jumps = planforms::alpha_clmax_jumps(&m, (lo, hi), 100_000);
         let (mut probed, mut off, mut worst_gap, mut worst_deg) = (0, 0, 0.0f64, 0.0f64);
-        for &u in &jumps {
+        for &(_, u) in &jumps {
             for r in [-5e-4, 5e-4] {
                 let v = u * f64::exp(r);
                 if v.ln() <= lo || v.ln() >= hi {

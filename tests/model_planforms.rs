@@ -365,6 +365,23 @@ fn wall_mount_halves_lift_drag_and_area_and_keeps_the_coefficients() {
     }
 }
 
+/// Over the spanwise rows: Σ width·l, Σ width·d, and over y > 0 Σ width·l·y (M_root) and
+/// Σ width·l.
+fn span_sums(st: &[SpanStation]) -> (f64, f64, f64, f64) {
+    let right = || st.iter().filter(|x| x.y > 0.0);
+    (
+        st.iter().map(|x| x.lift_per_span * x.width).sum(),
+        st.iter().map(|x| x.drag_per_span * x.width).sum(),
+        right().map(|x| x.lift_per_span * x.y * x.width).sum(),
+        right().map(|x| x.lift_per_span * x.width).sum(),
+    )
+}
+
+/// A sum over the rows against the model's total: the same terms in another order, 1e-10.
+fn same_sum(got: f64, want: f64, what: &str) {
+    assert!((got - want).abs() < 1e-10 * want.abs(), "{what}: {got} vs {want}");
+}
+
 #[test]
 fn a_wall_fins_span_picture_is_the_fin_root_to_tip() {
     // wall mount (MODEL.md §9): the fin is the half y ≥ 0 of the mirrored pair; its rows are
@@ -404,25 +421,10 @@ fn a_wall_fins_span_picture_is_the_fin_root_to_tip() {
                     "{label}: half the root cell"
                 );
             }
-            let lift: f64 = sw.iter().map(|x| x.lift_per_span * x.width).sum();
-            let drag: f64 = sw.iter().map(|x| x.drag_per_span * x.width).sum();
-            let mom: f64 = sw.iter().map(|x| x.lift_per_span * x.y * x.width).sum();
-            // summation order only
-            assert!(
-                (lift - tw.lift).abs() < 1e-10 * tw.lift.abs(),
-                "{label}: {lift} vs {}",
-                tw.lift
-            );
-            assert!(
-                (drag - tw.drag).abs() < 1e-10 * tw.drag.abs(),
-                "{label}: {drag} vs {}",
-                tw.drag
-            );
-            assert!(
-                (mom - tw.root_bending_moment).abs() < 1e-10 * mom.abs(),
-                "{label}: {mom} vs {}",
-                tw.root_bending_moment
-            );
+            let (lift, drag, mom, _) = span_sums(&sw);
+            same_sum(lift, tw.lift, &format!("{label}: lift"));
+            same_sum(drag, tw.drag, &format!("{label}: drag"));
+            same_sum(mom, tw.root_bending_moment, &format!("{label}: M_root"));
             assert!((tw.lift - 0.5 * tf.lift).abs() < 1e-10 * tf.lift.abs(), "{label}");
         }
     }
@@ -448,30 +450,10 @@ fn span_stations_sum_to_the_totals() {
             assert_eq!(st.len(), n);
             assert!(st.windows(2).all(|w| w[0].y < w[1].y), "ascending y");
             assert!(st[0].y > -p.wing.semi_span && st[n - 1].y < p.wing.semi_span);
-            let lift: f64 = st.iter().map(|x| x.lift_per_span * x.width).sum();
-            let drag: f64 = st.iter().map(|x| x.drag_per_span * x.width).sum();
-            let mom: f64 = st
-                .iter()
-                .filter(|x| x.y > 0.0)
-                .map(|x| x.lift_per_span * x.y * x.width)
-                .sum();
-            let half: f64 = st.iter().filter(|x| x.y > 0.0).map(|x| x.lift_per_span * x.width).sum();
-            // different summation order only
-            assert!(
-                (lift - tot.lift).abs() < 1e-10 * tot.lift.abs(),
-                "{lift} vs {}",
-                tot.lift
-            );
-            assert!(
-                (drag - tot.drag).abs() < 1e-10 * tot.drag.abs(),
-                "{drag} vs {}",
-                tot.drag
-            );
-            assert!(
-                (mom - tot.root_bending_moment).abs() < 1e-10 * mom.abs(),
-                "{mom} vs {}",
-                tot.root_bending_moment
-            );
+            let (lift, drag, mom, half) = span_sums(&st);
+            same_sum(lift, tot.lift, "lift");
+            same_sum(drag, tot.drag, "drag");
+            same_sum(mom, tot.root_bending_moment, "M_root");
             assert!((mom / half - tot.span_center_of_pressure).abs() < 1e-10);
             // stalled stretches: partly stalled at 14°, consistent with the stall fraction
             let area: f64 = st.iter().map(|x| x.chord * x.width).sum();

@@ -1975,14 +1975,16 @@ impl Model {
             }
         };
         let n = self.wing.stations.len();
+        let fin_only = self.params.wing.mount == Mount::Wall;
         let mut out = Vec::with_capacity(if self.wing.folded { 2 * n } else { n });
-        if self.wing.folded {
+        if self.wing.folded && !fin_only {
             out.extend((0..n).map(|j| one(j, -self.wing.stations[j].y)));
         }
         out.extend((0..n).rev().map(|j| one(j, self.wing.stations[j].y)));
-        if self.params.wing.mount == Mount::Wall {
-            // the fin: y ≥ 0, a station at the root (θ = π/2 up to rounding, as the wing's
-            // own share of the half y > 0 takes it) half inside the hull
+        if fin_only {
+            // the fin: y ≥ 0 (an unfolded wing's stations cover −s…s), a station at the root
+            // (θ = π/2 up to rounding, as the wing's own share of the half y > 0 takes it)
+            // half inside the hull
             let root = 1e-12 * self.params.wing.semi_span;
             out.retain(|s| s.y > -root);
             for s in out.iter_mut().filter(|s| s.y.abs() <= root) {
