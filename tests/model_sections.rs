@@ -43,6 +43,44 @@ fn exact_thickness_ratio_and_chord() {
     }
 }
 
+/// The largest y of the top surface by a golden-section search over φ (y(φ) is unimodal
+/// on (0, π)), from the profile's points alone: the reference for the closed form.
+fn searched_thickness(s: &Section) -> f64 {
+    let y = |phi: f64| s.point(phi).1;
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (1e-9, PI - 1e-9);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (y(x1), y(x2));
+    while hi - lo > 1e-13 {
+        if f1 > f2 {
+            (hi, x2, f2) = (x2, x1, f1);
+            x1 = hi - g * (hi - lo);
+            f1 = y(x1);
+        } else {
+            (lo, x1, f1) = (x1, x2, f2);
+            x2 = lo + g * (hi - lo);
+            f2 = y(x2);
+        }
+    }
+    2.0 * y(0.5 * (lo + hi))
+}
+
+#[test]
+fn closed_form_thickness_matches_a_search_over_the_profile() {
+    // The search's own error: y is flat at its maximum (an error δ in φ costs ~δ² there),
+    // but 1 − 1/|ζ|² in `point` loses ~1e-16/ε relative: 1e-12 covers ε ≥ 1e-3. Where
+    // the profile is thick the two agree to a few ulps.
+    for eps in [1e-3, 0.01, 0.05, 0.1, 0.21725, 0.3, 0.5, 1.0, 2.0, 5.0, 50.0] {
+        let s = Section::new(eps);
+        let (closed, searched) = (s.thickness_ratio(), searched_thickness(&s));
+        let tol = if eps >= 0.05 { 4e-15 } else { 1e-12 };
+        assert!(
+            (closed / searched - 1.0).abs() < tol,
+            "eps {eps}: closed form {closed}, search {searched}"
+        );
+    }
+}
+
 #[test]
 fn symmetric_section_has_no_lift_at_zero_incidence() {
     let s = Section::with_thickness_ratio(0.23).unwrap();

@@ -144,11 +144,25 @@ impl Section {
         ((x - self.x_le) / self.chord, y / self.chord)
     }
 
-    /// Exact max thickness over exact chord: 2 max_φ y(φ) / chord (golden-section search).
+    /// Exact max thickness over exact chord: 2 max_φ y(φ) / chord, in closed form.
+    ///
+    /// On the circle ζ = a e^{iφ} − ε (a = 1 + ε) the top surface is
+    /// y(φ) = a sin φ (1 − 1/D), D = |ζ|² = 1 + B (1 − cos φ) with B = 2aε, so
+    /// y = a sin φ · B(1 − c)/(1 + B(1 − c)), c = cos φ. Setting dy/dφ = 0 and multiplying
+    /// by D² gives the cubic (c − 1)(B c² − (2 + B) c − 1) = 0 in c: the root c = 1 is the
+    /// trailing-edge cusp, and of the quadratic's two roots (product −1/B) the negative one,
+    /// c* = −2 / ((2 + B) + √((2 + B)² + 4B)), is the one in (−1, 1): the maximum
+    /// thickness. Written so that nothing cancels (1 − 1/D as B(1 − c)/D) it is exact to
+    /// rounding for every ε; a golden-section search over φ, which this replaced (the same
+    /// value to ~1e-16 relative, 60 evaluations with a sine and cosine each, most of a
+    /// geometry build's time), is the test's reference (tests/model_sections.rs).
     pub fn thickness_ratio(&self) -> f64 {
-        let f = |phi: f64| self.point(phi).1;
-        // y(φ) is unimodal on (0, π); golden section to 1e-12 in φ
-        2.0 * f(super::roots::golden_max(f, 1e-9, std::f64::consts::PI - 1e-9, 1e-12))
+        let b = 2.0 * self.a * self.eps;
+        let k = 2.0 + b;
+        let c = -2.0 / (k + (k * k + 4.0 * b).sqrt());
+        let lift = b * (1.0 - c);
+        let y = self.a * ((1.0 - c) * (1.0 + c)).sqrt() * lift / (1.0 + lift);
+        2.0 * y / self.chord
     }
 
     /// (u/U)² at φ for a stream at angle α_e (Kutta condition at the cusp).
