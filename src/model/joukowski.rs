@@ -160,8 +160,9 @@ impl Section {
         let b = 2.0 * self.a * self.eps;
         let k = 2.0 + b;
         let c = -2.0 / (k + (k * k + 4.0 * b).sqrt());
-        let lift = b * (1.0 - c);
-        let y = self.a * ((1.0 - c) * (1.0 + c)).sqrt() * lift / (1.0 + lift);
+        // D − 1 on the circle at c*
+        let d_minus_1 = b * (1.0 - c);
+        let y = self.a * ((1.0 - c) * (1.0 + c)).sqrt() * d_minus_1 / (1.0 + d_minus_1);
         2.0 * y / self.chord
     }
 
