@@ -1,6 +1,7 @@
 //! Exact Joukowski sections (MODEL.md §3) and the literal Stratford criterion (§4).
 
 use flipper_lift::model::joukowski::Section;
+use flipper_lift::model::roots::golden_max;
 use flipper_lift::model::stratford::{f_hat, separation, Rule, Thresholds};
 use std::f64::consts::PI;
 
@@ -43,26 +44,11 @@ fn exact_thickness_ratio_and_chord() {
     }
 }
 
-/// The largest y of the top surface by a golden-section search over φ (y(φ) is unimodal
-/// on (0, π)), from the profile's points alone: the reference for the closed form.
+/// The largest y of the top surface by the crate's golden-section search over φ (y(φ) is
+/// unimodal on (0, π)), from the profile's points alone: the reference for the closed form.
 fn searched_thickness(s: &Section) -> f64 {
     let y = |phi: f64| s.point(phi).1;
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (1e-9, PI - 1e-9);
-    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-    let (mut f1, mut f2) = (y(x1), y(x2));
-    while hi - lo > 1e-13 {
-        if f1 > f2 {
-            (hi, x2, f2) = (x2, x1, f1);
-            x1 = hi - g * (hi - lo);
-            f1 = y(x1);
-        } else {
-            (lo, x1, f1) = (x1, x2, f2);
-            x2 = lo + g * (hi - lo);
-            f2 = y(x2);
-        }
-    }
-    2.0 * y(0.5 * (lo + hi))
+    2.0 * y(golden_max(y, 1e-9, PI - 1e-9, 1e-13))
 }
 
 #[test]
