@@ -114,6 +114,66 @@ fn relay(domain: u16) {
     });
 }
 
+/// Per thread of process `pid`: (name, ns on a CPU, ns runnable but waiting for one, time
+/// slices), from /proc/PID/task/TID/schedstat; threads of one name summed.
+fn schedstat(pid: u32) -> Vec<(String, u64, u64, u64)> {
+    let mut out: Vec<(String, u64, u64, u64)> = Vec::new();
+    let Ok(dir) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return out;
+    };
+    for e in dir.flatten() {
+        let p = e.path();
+        let name = std::fs::read_to_string(p.join("comm"))
+            .unwrap_or_default()
+            .trim()
+            .to_owned();
+        let st = std::fs::read_to_string(p.join("schedstat")).unwrap_or_default();
+        let v: Vec<u64> = st.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        if v.len() < 3 {
+            continue;
+        }
+        match out.iter_mut().find(|t| t.0 == name) {
+            Some(t) => {
+                t.1 += v[0];
+                t.2 += v[1];
+                t.3 += v[2];
+            }
+            None => out.push((name, v[0], v[1], v[2])),
+        }
+    }
+    out
+}
+
+/// What each thread of `pid` did per sample between `before` and now (µs on a CPU, µs
+/// waiting for one, wake-ups), busiest first; one line.
+fn cpu_per_sample(pid: u32, before: &[(String, u64, u64, u64)], samples: usize) -> String {
+    let after = schedstat(pid);
+    let mut rows: Vec<(String, f64, f64, f64)> = after
+        .iter()
+        .map(|(n, run, wait, sl)| {
+            let b = before.iter().find(|t| &t.0 == n).map_or((0, 0, 0), |t| (t.1, t.2, t.3));
+            let k = samples.max(1) as f64;
+            (
+                n.clone(),
+                (run - b.0.min(*run)) as f64 / 1e3 / k,
+                (wait - b.1.min(*wait)) as f64 / 1e3 / k,
+                (sl - b.2.min(*sl)) as f64 / k,
+            )
+        })
+        .filter(|r| r.1 > 0.05)
+        .collect();
+    rows.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let total: f64 = rows.iter().map(|r| r.1).sum();
+    let wait: f64 = rows.iter().map(|r| r.2).sum();
+    format!(
+        "cpu {total:.1} us/sample, runqueue wait {wait:.1} us/sample: {}",
+        rows.iter()
+            .map(|r| format!("{} {:.1}/{:.1} us x{:.2}", r.0, r.1, r.2, r.3))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
 fn rss_kib(pid: u32) -> (u64, u64) {
     let s = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
     let get = |k: &str| {
@@ -144,6 +204,19 @@ fn measure(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64) ->
 
 /// [`measure`] with the angle publisher's keep-last `depth`.
 fn measure_depth(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f64, depth: usize) -> Run {
+    measure_hook(node, n, rate, warmup, step, depth, || {})
+}
+
+/// [`measure_depth`], calling `at_start` on the sending thread just before sample 0.
+fn measure_hook(
+    node: &mut Node,
+    n: usize,
+    rate: f64,
+    warmup: Duration,
+    step: f64,
+    depth: usize,
+    at_start: impl FnOnce() + Send + 'static,
+) -> Run {
     let ts = topic(node, "/flow_speed", "std_msgs", "Float64", &qos(10));
     let ta = topic(node, "/angle_of_attack", "std_msgs", "Float64", &qos(10));
     let tp = topic(
@@ -185,6 +258,7 @@ fn measure_depth(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f
         std::thread::spawn(move || {
             let period = Duration::from_secs_f64(1.0 / rate);
             let start = started;
+            at_start();
             for i in 0..n {
                 let due = start + period * i as u32;
                 let now = Instant::now();
@@ -242,6 +316,22 @@ fn measure_depth(node: &mut Node, n: usize, rate: f64, warmup: Duration, step: f
         by_index,
         started,
     }
+}
+
+/// [`measure`] of the process `pid`, with what its threads spent per sample over the
+/// measured samples (the matching and warm-up excluded: the snapshot is taken by the sender
+/// thread just before sample 0).
+fn measure_cpu(node: &mut Node, pid: u32, n: usize, rate: f64, warmup: Duration) -> (Run, String) {
+    let before = Arc::new(Mutex::new(Vec::new()));
+    let b = before.clone();
+    let r = measure_hook(node, n, rate, warmup, AOA_STEP, 10, move || {
+        if let Ok(mut v) = b.lock() {
+            *v = schedstat(pid);
+        }
+    });
+    let before = before.lock().map(|v| v.clone()).unwrap_or_default();
+    let line = cpu_per_sample(pid, &before, r.sent);
+    (r, line)
 }
 
 fn pct(v: &mut [f64], q: f64) -> f64 {
@@ -521,16 +611,18 @@ fn main() {
     for k in 0..ALTERNATIONS {
         let d = 140 + 2 * k as u16;
         {
-            let _r = start_relay(d);
+            let r0 = start_relay(d);
             let mut peer = make_node(d, &format!("bench_peer_relay_{k}"));
-            let mut r = measure(&mut peer, n_lat, lat_rate, warm, AOA_STEP);
+            let (mut r, cpu) = measure_cpu(&mut peer, r0.0.id(), n_lat, lat_rate, warm);
             relay.push(report(&format!("echo relay (baseline) #{k}"), &mut r));
+            println!("  relay {cpu}");
         }
         {
             let n = start_node(d + 1, &["inputs.timeout:=100.0"]);
             let mut peer = make_node(d + 1, &format!("bench_peer_node_{k}"));
-            let mut r = measure(&mut peer, n_lat, lat_rate, warm, AOA_STEP);
+            let (mut r, cpu) = measure_cpu(&mut peer, n.0.id(), n_lat, lat_rate, warm);
             node.push(report(&format!("flipper_lift node #{k}"), &mut r));
+            println!("  node  {cpu}");
             node_rss = rss_kib(n.0.id());
         }
     }
