@@ -402,6 +402,40 @@ struct ParamServers {
     describe: Srv<rcl::DescribeParametersRequest, rcl::DescribeParametersResponse>,
 }
 
+/// A request to one of the parameter services.
+enum ParamRequest {
+    Get(RmwRequestId, rcl::GetParametersRequest),
+    Types(RmwRequestId, rcl::GetParameterTypesRequest),
+    List(RmwRequestId, rcl::ListParametersRequest),
+    Describe(RmwRequestId, rcl::DescribeParametersRequest),
+    Set(RmwRequestId, rcl::SetParametersRequest),
+    SetAtomically(RmwRequestId, rcl::SetParametersRequest),
+}
+
+impl ParamServers {
+    /// The requests of all six services as one stream. A `SelectAll` polls only the services
+    /// whose reader has woken it, where six `select!` branches would poll all six readers
+    /// (two takes from the reader's cache and a waker stored, each) every time the loop waits
+    /// again, that is after every input sample. A request that cannot be read is skipped.
+    fn requests(&self) -> futures::stream::SelectAll<futures::stream::BoxStream<'_, ParamRequest>> {
+        fn each<'a, Q: 'a>(
+            s: impl futures::Stream<Item = ros2_client::ReadResult<(RmwRequestId, Q)>> + Send + 'a,
+            f: fn(RmwRequestId, Q) -> ParamRequest,
+        ) -> futures::stream::BoxStream<'a, ParamRequest> {
+            s.filter_map(move |r| futures::future::ready(r.ok().map(|(id, q)| f(id, q))))
+                .boxed()
+        }
+        futures::stream::select_all([
+            each(self.get.receive_request_stream(), ParamRequest::Get),
+            each(self.types.receive_request_stream(), ParamRequest::Types),
+            each(self.list.receive_request_stream(), ParamRequest::List),
+            each(self.describe.receive_request_stream(), ParamRequest::Describe),
+            each(self.set.receive_request_stream(), ParamRequest::Set),
+            each(self.set_atomic.receive_request_stream(), ParamRequest::SetAtomically),
+        ])
+    }
+}
+
 fn param_servers(node: &mut Node, fqn: &str) -> Result<ParamServers, NodeError> {
     let q = qos::service();
     macro_rules! srv {
@@ -915,14 +949,10 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
     );
 
     let mut input_events = inputs.events();
-    let clock_stream = clock_sub.async_stream();
-    let get_s = servers.get.receive_request_stream();
-    let types_s = servers.types.receive_request_stream();
-    let set_s = servers.set.receive_request_stream();
-    let set_atomic_s = servers.set_atomic.receive_request_stream();
-    let list_s = servers.list.receive_request_stream();
-    let describe_s = servers.describe.receive_request_stream();
-    futures::pin_mut!(clock_stream, get_s, types_s, set_s, set_atomic_s, list_s, describe_s);
+    // behind a `SelectAll` (of one) for the same reason as the services: it polls the clock's
+    // reader only once that reader has woken it, not first thing on every wake-up
+    let mut clock_stream = futures::stream::select_all([clock_sub.async_stream().boxed()]);
+    let mut requests = servers.requests();
 
     let (sigterm, sigint) = &mut sig;
 
@@ -947,12 +977,14 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
                 }
                 e
             }
-            Some(Ok((id, q))) = get_s.next() => r.ask(id, Event::GetParameters { names: q.names }),
-            Some(Ok((id, q))) = types_s.next() => r.ask(id, Event::GetParameterTypes { names: q.names }),
-            Some(Ok((id, q))) = list_s.next() => r.ask(id, Event::ListParameters { prefixes: q.prefixes, depth: q.depth }),
-            Some(Ok((id, q))) = describe_s.next() => r.ask(id, Event::DescribeParameters { names: q.names }),
-            Some(Ok((id, q))) = set_s.next() => r.set(id, false, q),
-            Some(Ok((id, q))) = set_atomic_s.next() => r.set(id, true, q),
+            Some(q) = requests.next() => match q {
+                ParamRequest::Get(id, q) => r.ask(id, Event::GetParameters { names: q.names }),
+                ParamRequest::Types(id, q) => r.ask(id, Event::GetParameterTypes { names: q.names }),
+                ParamRequest::List(id, q) => r.ask(id, Event::ListParameters { prefixes: q.prefixes, depth: q.depth }),
+                ParamRequest::Describe(id, q) => r.ask(id, Event::DescribeParameters { names: q.names }),
+                ParamRequest::Set(id, q) => r.set(id, false, q),
+                ParamRequest::SetAtomically(id, q) => r.set(id, true, q),
+            },
             _ = sigterm.recv() => Event::Signal("SIGTERM"),
             _ = sigint.recv() => Event::Signal("SIGINT"),
         };
