@@ -16,16 +16,7 @@ use flipper_lift::model::*;
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_else(|| "default".into());
     let n: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(200);
-    let p = match which.as_str() {
-        "default" => ModelParams::default(),
-        "hydrofoil" => cases::hydrofoil(),
-        "uuv" => cases::uuv_fin(),
-        "table" => cases::table_wing(),
-        other => {
-            eprintln!("unknown geometry {other:?}: default, hydrofoil, uuv or table");
-            std::process::exit(2);
-        }
-    };
+    let p = cases::by_name(&which);
     let (m0, k0) = (p.effective_stations(), p.effective_modes());
     let shipped = Model::new(&p).expect("model");
     let variant = |stations: usize, modes: usize| {

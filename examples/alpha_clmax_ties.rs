@@ -14,16 +14,7 @@ use flipper_lift::model::*;
 
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_else(|| "hydrofoil".into());
-    let p = match which.as_str() {
-        "default" => ModelParams::default(),
-        "hydrofoil" => cases::hydrofoil(),
-        "uuv" => cases::uuv_fin(),
-        "table" => cases::table_wing(),
-        other => {
-            eprintln!("unknown geometry {other:?}: default, hydrofoil, uuv or table");
-            std::process::exit(2);
-        }
-    };
+    let p = cases::by_name(&which);
     let m = Model::new(&p).expect("model");
     let fast = |u: f64| m.evaluate(u, 0.0).expect("fast").summary.alpha_clmax;
     let direct = |u: f64| m.curve(u, &[0.0]).expect("direct").summary.alpha_clmax;

@@ -4,6 +4,21 @@
 
 use flipper_lift::model::*;
 
+/// The four geometries of the examples by name (`default`, `hydrofoil`, `uuv`, `table`), or
+/// exit 2 with a message (for the examples' command line).
+pub fn by_name(which: &str) -> ModelParams {
+    match which {
+        "default" => ModelParams::default(),
+        "hydrofoil" => hydrofoil(),
+        "uuv" => uuv_fin(),
+        "table" => table_wing(),
+        other => {
+            eprintln!("unknown geometry {other:?}: default, hydrofoil, uuv or table");
+            std::process::exit(2);
+        }
+    }
+}
+
 /// A rectangular tubercled hydrofoil in the range of the water-tunnel foils of Hansen et al.
 /// 2011 and Johari et al. 2007 (t/c 0.21, tubercle wavelengths of about a quarter to a half
 /// chord, amplitudes of a few percent of chord): c0 = 70 mm, s = 0.5 m, λ_b = 35 mm =
