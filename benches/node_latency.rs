@@ -78,7 +78,9 @@ fn topic(node: &Node, name: &str, pkg: &str, ty: &str, q: &QosProfile) -> rustdd
 /// The baseline: angle_of_attack (Float64) in, a LiftPrediction carrying it out, nothing else.
 fn relay(domain: u16) {
     let mut node = make_node(domain, "echo_relay");
-    // the same QoS as the node: inputs reliable keep-last 10, output reliable keep-last 10
+    // input reliable keep-last 10 (the node's inputs are best effort by default; the bench's
+    // reliable writer matches both, and the node with reliable inputs measured the same in
+    // session 20's A/B), output reliable keep-last 10 as the node's
     let tin = topic(&node, "/angle_of_attack", "std_msgs", "Float64", &qos(10));
     let tout = topic(
         &node,
