@@ -1,5 +1,6 @@
-//! Shared issue-8 test geometries (included by tests/model_planforms.rs,
-//! tests/model_fast_path.rs and benches/model.rs through `#[path]`; no tests of its own).
+//! Shared issue-8 test geometries and a curve comparison (included by tests/model_planforms.rs,
+//! tests/model_fast_path.rs, tests/model_convergence.rs, benches/model.rs and the examples
+//! through `#[path]`; no tests of its own).
 #![allow(dead_code)]
 
 use flipper_lift::model::*;
@@ -81,4 +82,14 @@ pub fn alpha_clmax_jumps(m: &Model, (lo, hi): (f64, f64), n: usize) -> Vec<(f64,
         prev = (u, a);
     }
     jumps
+}
+
+/// The largest |ΔC_L| and |Δ stall fraction| between two curves at the same angles.
+pub fn worst_difference(a: &flipper_lift::model::Curve, b: &flipper_lift::model::Curve) -> (f64, f64) {
+    a.points.iter().zip(&b.points).fold((0.0f64, 0.0f64), |w, (x, y)| {
+        (
+            w.0.max((x.lift_coefficient - y.lift_coefficient).abs()),
+            w.1.max((x.stall_fraction - y.stall_fraction).abs()),
+        )
+    })
 }

@@ -8,20 +8,14 @@
 
 use flipper_lift::model::{Downwash, Model, ModelParams};
 
+#[path = "model_cases.rs"]
+mod cases;
+
 fn curve(p: &ModelParams, u: f64, alphas: &[f64]) -> flipper_lift::model::Curve {
     Model::without_speed_table(p, Downwash::Full)
         .unwrap()
         .curve(u, alphas)
         .unwrap()
-}
-
-fn worst(a: &flipper_lift::model::Curve, b: &flipper_lift::model::Curve) -> (f64, f64) {
-    a.points.iter().zip(&b.points).fold((0.0f64, 0.0f64), |w, (x, y)| {
-        (
-            w.0.max((x.lift_coefficient - y.lift_coefficient).abs()),
-            w.1.max((x.stall_fraction - y.stall_fraction).abs()),
-        )
-    })
 }
 
 #[test]
@@ -37,8 +31,8 @@ fn lift_and_stall_fraction_converge_in_stations() {
         };
         for u in [1.0, 2.6] {
             let fine = curve(&with(8), u, &alphas);
-            let a = worst(&curve(&p, u, &alphas), &fine);
-            let b = worst(&curve(&with(2), u, &alphas), &fine);
+            let a = cases::worst_difference(&curve(&p, u, &alphas), &fine);
+            let b = cases::worst_difference(&curve(&with(2), u, &alphas), &fine);
             eprintln!(
                 "eta {eta} k {k} U {u}: M = {m_default} vs 8M: |dC_L| {:.2e}, |d sf| {:.2e}; 2M vs 8M: {:.2e}, {:.2e}",
                 a.0, a.1, b.0, b.1

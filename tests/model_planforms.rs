@@ -111,6 +111,39 @@ fn galerkin_agrees_with_collocation_and_both_converge_in_modes() {
 }
 
 #[test]
+fn lift_and_stall_fraction_converge_in_modes() {
+    // the automatic mode count (`ModelParams::effective_modes`): C_L and stall fraction
+    // within 1e-4 of a run with four times as many modes, over 0–30° through the whole stall,
+    // the same rule the station counts follow. At a chord kink (the tapered fin's root, the
+    // table's knots) the error falls only like 1/N; with the general minimum of 128 modes
+    // instead of `MIN_MODES_KINKED` the UUV fin (272 modes) and the table wing (144) failed
+    // it (session 20: 1.5e-4 and 2.8e-4 against 8N).
+    let alphas: Vec<f64> = (0..=60).map(|d| (d as f64 * 0.5).to_radians()).collect();
+    for (label, p) in [
+        ("hydrofoil", hydrofoil()),
+        ("uuv fin", uuv_fin()),
+        ("table wing", table_wing()),
+    ] {
+        let n = p.effective_modes();
+        let with = |modes: usize| {
+            let mut q = p.clone();
+            q.numerics.modes = modes;
+            Model::without_speed_table(&q, Downwash::Full).unwrap()
+        };
+        let (auto, fine) = (with(n), with((4 * n).min(4096)));
+        for u in [0.5, 2.0] {
+            let (dcl, dsf) =
+                cases::worst_difference(&auto.curve(u, &alphas).unwrap(), &fine.curve(u, &alphas).unwrap());
+            eprintln!(
+                "{label} U {u}: N {n} vs {}: |dC_L| {dcl:.2e}, |d stall fraction| {dsf:.2e}",
+                (4 * n).min(4096)
+            );
+            assert!(dcl < 1e-4 && dsf < 1e-4, "{label} U {u}: N {n}: {dcl} {dsf}");
+        }
+    }
+}
+
+#[test]
 fn tapered_root_kink_converges_slowly_and_is_bounded() {
     // MODEL.md §9: at a chord kink the lifting line is singular and g converges slowly in N.
     // Measured: the change of g at the root between N and 2N falls roughly like 1/N (not
@@ -597,12 +630,7 @@ fn span_stations_converge_for_the_hydrofoil() {
     fine.numerics.stations = 4 * p.effective_stations();
     let fine = Model::without_speed_table(&fine, Downwash::Full).unwrap();
     for u in [0.5, 2.0] {
-        let (a, b) = (auto.curve(u, &alphas).unwrap(), fine.curve(u, &alphas).unwrap());
-        let (mut dcl, mut dsf) = (0.0f64, 0.0f64);
-        for (x, y) in a.points.iter().zip(&b.points) {
-            dcl = dcl.max((x.lift_coefficient - y.lift_coefficient).abs());
-            dsf = dsf.max((x.stall_fraction - y.stall_fraction).abs());
-        }
+        let (dcl, dsf) = cases::worst_difference(&auto.curve(u, &alphas).unwrap(), &fine.curve(u, &alphas).unwrap());
         eprintln!(
             "hydrofoil U {u}: M {} vs 4x: |dC_L| {dcl:.2e}, |d stall fraction| {dsf:.2e}",
             p.effective_stations()

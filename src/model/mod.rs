@@ -22,7 +22,7 @@ pub mod wing;
 pub use error::{check_query, GeometryError, NumericalFailure, QueryError, SolverFailure};
 pub use params::{
     BumpMode, BumpSpacing, Bumps, CalibrationMode, ChordTable, Drag, Fluid, ModelParams, Mount, Numerics, Planform,
-    Stall, Wing, MAX_WAVENUMBER, MIN_MODES_GENERAL,
+    Stall, Wing, MAX_WAVENUMBER, MIN_MODES_GENERAL, MIN_MODES_KINKED,
 };
 use std::sync::Arc;
 

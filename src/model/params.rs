@@ -307,6 +307,16 @@ pub const MAX_WAVENUMBER: u32 = 400;
 /// tests/model_planforms.rs). 128 keeps the build cheap with that margin.
 pub const MIN_MODES_GENERAL: usize = 128;
 
+/// Smallest automatic mode count for a planform with a chord kink (`tapered` with λ < 1, at
+/// its root; `table`, at its knots). At a kink g converges only like 1/N, and C_L and the
+/// stall fraction with it. Against 8N (session 20, 0–30°, 0.5 and 2 m/s) the UUV fin of the
+/// tests (tapered 0.5, span bumps) was 7.0e-5 in C_L and 1.5e-4 in stall fraction off at its
+/// former N = 272, the table wing of the tests 2.8e-4 / 2.5e-4 at N = 144; with N = 512,
+/// against 4N, 2.2e-5 / 4.3e-5 and 3.1e-5 / 3.7e-5: inside the 1e-4 to which the station
+/// counts are chosen (`lift_and_stall_fraction_converge_in_modes`, tests/model_planforms.rs;
+/// build +20 ms on both).
+pub const MIN_MODES_KINKED: usize = 512;
+
 /// Fewest stations per bump wavelength at the root accepted for an explicit
 /// `numerics.stations` with `span` spacing (the automatic count gives 48).
 pub const MIN_STATIONS_PER_BUMP: f64 = 8.0;
@@ -359,7 +369,9 @@ impl ModelParams {
     /// Lifting-line mode count actually used: `numerics.modes`, or for the paper's case
     /// (elliptic planform, `theta` spacing) N = max(8k + 16, 64) (MODEL.md §2); for any
     /// other planform or spacing N = max(8k + 16, [`MIN_MODES_GENERAL`]) with k the bump
-    /// frequency in θ ([`ModelParams::bump_frequency`], rounded up), at most 4096.
+    /// frequency in θ ([`ModelParams::bump_frequency`], rounded up), and at least
+    /// [`MIN_MODES_KINKED`] where the chord has a kink (`tapered` with λ < 1, `table`); at
+    /// most 4096.
     pub fn effective_modes(&self) -> usize {
         if self.numerics.modes > 0 {
             return self.numerics.modes;
@@ -370,7 +382,13 @@ impl ModelParams {
             (8 * self.max_wavenumber() as usize + 16).max(64)
         } else {
             let k = self.bump_frequency().ceil() as usize;
-            (8 * k + 16).clamp(MIN_MODES_GENERAL, 4096)
+            let kinked = match self.wing.planform {
+                Planform::Tapered => self.wing.taper_ratio < 1.0,
+                Planform::Table => true,
+                Planform::Elliptic | Planform::Rectangular => false,
+            };
+            let least = if kinked { MIN_MODES_KINKED } else { MIN_MODES_GENERAL };
+            (8 * k + 16).clamp(least, 4096)
         }
     }
 

@@ -394,7 +394,7 @@ pub static PARAMS: &[ParamSpec] = &[
     double!("drag.post_stall_max", "", model.drag.post_stall_max, "C_D,max of a stalled section, C_d = C_D,max sin^2|alpha|; 0 = automatic (Viterna-Corrigan 1.11 + 0.018 AR)")
         .range(0.0, 3.0),
     // ---- model: numerics
-    count!("numerics.modes", model.numerics.modes, "number N of lifting-line sine modes; 0 = automatic (max(8k+16, 64))").range(0.0, 4096.0),
+    count!("numerics.modes", model.numerics.modes, "number N of lifting-line sine modes; 0 = automatic (max(8k+16, 64) for the elliptic planform with theta bumps, else at least 128, and 512 with a chord kink: tapered, table)").range(0.0, 4096.0),
     count!("numerics.stations", model.numerics.stations, "number M of spanwise stations; 0 = automatic (max(24k, 720))").range(0.0, 20000.0),
     double!("numerics.max_speed", "m/s", model.numerics.max_speed, "highest flow speed of the per-cycle speed table; above it stall is evaluated there and flagged")
         .range(0.1, 1000.0),
