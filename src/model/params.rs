@@ -30,6 +30,13 @@ pub enum Planform {
 }
 
 impl Planform {
+    /// Whether the chord has a kink: at the root (`tapered`, `table`) and at the table's knots.
+    /// There the lifting-line quadrature is split ([`super::wing::Geometry::breakpoints`]) and
+    /// the automatic mode count has a higher floor ([`MIN_MODES_KINKED`]).
+    pub fn has_chord_kink(self) -> bool {
+        matches!(self, Planform::Tapered | Planform::Table)
+    }
+
     /// Every planform, in parameter order.
     pub const ALL: [Planform; 4] = [
         Planform::Elliptic,
@@ -307,8 +314,8 @@ pub const MAX_WAVENUMBER: u32 = 400;
 /// tests/model_planforms.rs). 128 keeps the build cheap with that margin.
 pub const MIN_MODES_GENERAL: usize = 128;
 
-/// Smallest automatic mode count for a planform with a chord kink (`tapered` with λ < 1, at
-/// its root; `table`, at its knots). At a kink g converges only like 1/N, and C_L and the
+/// Smallest automatic mode count for a planform with a chord kink
+/// ([`Planform::has_chord_kink`]: `tapered` at its root, `table` there and at its knots). At a kink g converges only like 1/N, and C_L and the
 /// stall fraction with it. Against 8N (session 20, 0–30°, 0.5 and 2 m/s) the UUV fin of the
 /// tests (tapered 0.5, span bumps) was 7.0e-5 in C_L and 1.5e-4 in stall fraction off at its
 /// former N = 272, the table wing of the tests 2.8e-4 / 2.5e-4 at N = 144; with N = 512,
@@ -370,7 +377,7 @@ impl ModelParams {
     /// (elliptic planform, `theta` spacing) N = max(8k + 16, 64) (MODEL.md §2); for any
     /// other planform or spacing N = max(8k + 16, [`MIN_MODES_GENERAL`]) with k the bump
     /// frequency in θ ([`ModelParams::bump_frequency`], rounded up), and at least
-    /// [`MIN_MODES_KINKED`] where the chord has a kink (`tapered` with λ < 1, `table`); at
+    /// [`MIN_MODES_KINKED`] where the chord has a kink (`tapered`, `table`); at
     /// most 4096.
     pub fn effective_modes(&self) -> usize {
         if self.numerics.modes > 0 {
@@ -382,12 +389,11 @@ impl ModelParams {
             (8 * self.max_wavenumber() as usize + 16).max(64)
         } else {
             let k = self.bump_frequency().ceil() as usize;
-            let kinked = match self.wing.planform {
-                Planform::Tapered => self.wing.taper_ratio < 1.0,
-                Planform::Table => true,
-                Planform::Elliptic | Planform::Rectangular => false,
+            let least = if self.wing.planform.has_chord_kink() {
+                MIN_MODES_KINKED
+            } else {
+                MIN_MODES_GENERAL
             };
-            let least = if kinked { MIN_MODES_KINKED } else { MIN_MODES_GENERAL };
             (8 * k + 16).clamp(least, 4096)
         }
     }

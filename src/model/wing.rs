@@ -237,8 +237,7 @@ impl Geometry {
     /// `span` spacing (S has a kink in |y| there).
     pub fn breakpoints(&self) -> Vec<f64> {
         let mut v = vec![0.0, PI];
-        let kinked_root = matches!(self.planform, Planform::Tapered | Planform::Table)
-            || (self.spacing == BumpSpacing::Span && self.eta != 0.0);
+        let kinked_root = self.planform.has_chord_kink() || (self.spacing == BumpSpacing::Span && self.eta != 0.0);
         if kinked_root {
             v.push(PI / 2.0);
         }
