@@ -200,22 +200,17 @@ fn derived_angles_follow_the_sawtooth_of_the_hydrofoil_below_025() {
     // (the test would show it). Measured worst (2026-12-15): 3.0e-3° (jumps only as knots,
     // no bisection of the steep stretches: 0.021°; before levels.rs: 0.030°).
     //
-    // α_CLmax: within 0.01° except where C_L(α) has two local maxima of (nearly) the same
-    // height, 0.026° apart at 0.1624 m/s: α_CLmax jumps from one to the other where their
-    // C_L cross, and the fast path, whose C_L is off by ~1e-6 there, crosses ~1e-3 m/s
-    // (0.6 %) later. Inside that window it reports the other maximum. No interpolation
-    // with a finite C_L error can place such a jump exactly, so what is asserted there is
-    // what holds: the direct C_L at the fast α_CLmax is within 2e-6 of the direct C_L,max
-    // (a wrong pick costs about twice the fast path's C_L error here, ~1e-6; 2e-6 is 1/50
-    // of the issue's C_L tolerance), and the angle stays within 0.03°. The same holds where
-    // a single maximum is so flat that C_L changes by 8e-7 over 0.01° (0.0747 and
-    // 0.1542 m/s: 0.0102° off): C_L accurate to 1e-6 does not fix α_CLmax better there.
-    // Measured (2026-12-15): 3 of 271 speeds beyond 0.01° (0.0102°, 0.0101°, 0.0277°),
-    // the direct C_L there at most 7.9e-7 below C_L,max; at most 4 allowed.
+    // α_CLmax too, within 0.01° at every one of these speeds. Here C_L(α) has local maxima
+    // of nearly the same height (0.026° apart at 0.1624 m/s), and α_CLmax jumps from one to
+    // the other where their C_L cross. Until 2026-12-25 the fast path put that jump where
+    // its interpolated candidates' C_L cross, ~1e-3 m/s later, and was 0.0277° off in
+    // between (3 of 271 speeds beyond 0.01°); now the table stores the per-cycle curve's own
+    // α_CLmax there (TieSegment in src/model/mod.rs), and the two jumps lie within ~1e-6 in
+    // ln U of each other.
     let m = Model::new(&planforms::hydrofoil()).unwrap();
     let s = m.table_speeds();
     let mut worst: f64 = 0.0;
-    let (mut worst_clmax, mut ties, mut worst_gap, mut n) = ((0.0, 0.0), Vec::new(), 0.0f64, 0);
+    let (mut worst_clmax, mut n) = ((0.0, 0.0), 0);
     for k in 0..s.len() - 1 {
         for q in 0..24 {
             let u = (s[k].ln() + (q as f64 + 0.5) / 24.0 * (s[k + 1].ln() - s[k].ln())).exp();
@@ -231,31 +226,20 @@ fn derived_angles_follow_the_sawtooth_of_the_hydrofoil_below_025() {
                 worst = worst.max(e);
             }
             let e = (f.alpha_clmax - d.alpha_clmax).abs().to_degrees();
-            if e <= 0.01 {
-                if e > worst_clmax.0 {
-                    worst_clmax = (e, u);
-                }
-                continue;
-            }
-            assert!(e <= 0.03, "U = {u}: alpha_CLmax {e} deg off");
-            let at = m.curve(u, &[f.alpha_clmax]).unwrap().points[0].lift_coefficient;
-            let gap = d.cl_max - at;
             assert!(
-                gap <= 2e-6,
-                "U = {u}: fast alpha_CLmax {} deg vs direct {} deg, where the direct C_L is {gap:e} \
-                 below its maximum",
+                e <= 0.01,
+                "U = {u}: alpha_CLmax {} vs {} deg",
                 f.alpha_clmax.to_degrees(),
                 d.alpha_clmax.to_degrees()
             );
-            worst_gap = worst_gap.max(gap);
-            ties.push((u, e));
+            if e > worst_clmax.0 {
+                worst_clmax = (e, u);
+            }
         }
     }
-    assert!(ties.len() <= 4, "alpha_CLmax off by more than 0.01 deg at {ties:?}");
     eprintln!(
-        "hydrofoil below 0.25 m/s, 24 speeds per interval: worst |d alpha_onset, alpha_full| = {worst:.2e} deg, \
-         |d alpha_CLmax| = {:.2e} deg at {:.4} m/s where within 0.01 deg; beyond (U, deg) {ties:?} of {n} speeds, \
-         the direct C_L there {worst_gap:.1e} below C_L,max",
+        "hydrofoil below 0.25 m/s, 24 speeds per interval ({n}): worst |d alpha_onset, alpha_full| = {worst:.2e} deg, \
+         |d alpha_CLmax| = {:.2e} deg at {:.4} m/s",
         worst_clmax.0, worst_clmax.1
     );
 }
@@ -424,73 +408,56 @@ fn four_geometries() -> [(&'static str, ModelParams); 4] {
     ]
 }
 
-/// The direct computation's derived angles at `u`, and how far its C_L at `alpha` lies below
-/// its C_L,max (what a wrong pick of α_CLmax costs).
-fn direct_at(m: &Model, u: f64, alpha: f64) -> (flipper_lift::model::StallSummary, f64) {
-    let d = m.curve(u, &[alpha]).unwrap();
-    (d.summary, d.summary.cl_max - d.points[0].lift_coefficient)
-}
-
 #[test]
-fn alpha_clmax_is_off_only_where_two_maxima_tie() {
+fn alpha_clmax_matches_the_direct_computation_next_to_every_jump() {
     // α_CLmax is the α of the largest C_L. Where C_L(α) has two local maxima whose C_L cross
-    // in speed, it jumps from one to the other (by 0.01–0.6° on these geometries), and the
-    // fast path, whose C_L is right to ~1e-6, puts the jump where its own C_L cross: near
-    // the direct computation's jump, but not on it where they cross at a shallow angle in
-    // speed (a scan with the direct jumps bisected, 2026-12-24: α_CLmax more than 0.01° off
-    // over 1.4e-2 of the ln U range 0.05–20 m/s on the hydrofoil, 71 jumps, up to 0.57° at
-    // 10.09 m/s; 2.4e-3 of it on the default flipper, 1.4e-3 on the UUV fin, 4.3e-3 on the
-    // table wing). Placing each jump by the direct computation at build time (one
-    // separation search per station at each jump, a C_L correction to both maxima around
-    // it) doubled the hydrofoil's build (1.6 → 3.2 s, over the 2 s budget) and still left
-    // 0.85 % of the range off: the jumps come in chains of three and more maxima within
-    // 1e-6 of each other. Taking the candidates' C_L at the sub-nodes around the ties from
-    // the direct stall angles (right to 1e-9) changed nothing: near maximum lift C_L(α) is
-    // flat to 1e-5 over 0.1–0.2° with 6–16 local maxima (cell breakpoints) within 3e-5 of
-    // the largest, which changes between sub-nodes (docs/model.md). What holds, and is
-    // asserted here: wherever α_CLmax is more than
-    // 0.01° off, the fast α_CLmax is a maximum of (nearly) the same height, the direct C_L
-    // at it within 2e-5 (a fifth of the C_L tolerance) of the direct C_L,max (measured in
-    // those windows: 5.5e-6 hydrofoil, 1.0e-5 default, 2.7e-6 UUV fin, 9.1e-7 table wing).
-    // The speeds probed: both sides of every jump of the fast α_CLmax beyond 0.01° in a
-    // scan of 100 000 speeds, at ±5e-4 in ln U (inside most windows on one side).
+    // in speed, it jumps from one to the other (by 0.01–2° on these geometries). Near maximum
+    // lift C_L(α) is flat to 1e-5 over 0.1–0.2° with 6–16 local maxima (cell breakpoints)
+    // within 3e-5 of the largest, and the candidates' interpolated C_L are off their values
+    // on the per-cycle curve by up to a few 1e-6 (their C_L(U) has a kink wherever another
+    // cell's breakpoint passes them): alone, they put the jumps where their own C_L cross,
+    // away from the direct computation's (until 2026-12-25: 1.4 % of the ln U range
+    // 0.05–20 m/s more than 0.01° off on the hydrofoil, up to 0.57°; 0.14–0.43 % on the
+    // others). The per-cycle curve itself is right to ~1e-8, the same for neighbouring
+    // maxima, and the table now stores its α_CLmax wherever the candidates' pick departs
+    // from it by more than 0.003° (TieSegment, src/model/mod.rs), the boundaries bisected to
+    // 1.8e-6 in ln U. A scan with the direct jumps bisected (examples/alpha_clmax_ties.rs,
+    // 2026-12-25) leaves 3.3e-4 in ln U (0.006 % of the range, widest 6.7e-5) on the
+    // hydrofoil and less than 1e-4 on the others, each at a jump of the direct α_CLmax.
+    // Asserted here: at ±1e-4 in ln U of every jump of the fast α_CLmax beyond 0.01° in a
+    // scan of 100 000 speeds, both are within 0.01° (the jumps: where the candidates' pick
+    // was wrong before; fails with the tie segments left out).
     for (label, p) in four_geometries() {
         let m = Model::new(&p).unwrap();
         let s = m.table_speeds();
         let (lo, hi) = (s[0].ln(), (s[s.len() - 1] * 0.9999).ln());
         let fast = |u: f64| m.evaluate(u, 0.0).unwrap().summary;
         let jumps = planforms::alpha_clmax_jumps(&m, (lo, hi), 100_000);
-        let (mut probed, mut off, mut worst_gap, mut worst_deg) = (0, 0, 0.0f64, 0.0f64);
-        for &(_, u) in &jumps {
-            for r in [-5e-4, 5e-4] {
-                let v = u * f64::exp(r);
+        let (mut probed, mut worst_deg) = (0, 0.0f64);
+        let mut off = Vec::new();
+        for &(a, b) in &jumps {
+            for v in [a * f64::exp(-1e-4), b * f64::exp(1e-4)] {
                 if v.ln() <= lo || v.ln() >= hi {
                     continue;
                 }
                 probed += 1;
                 let f = fast(v);
-                let (d, gap) = direct_at(&m, v, f.alpha_clmax);
+                let d = m.curve(v, &[0.0]).unwrap().summary;
                 let e = (f.alpha_clmax - d.alpha_clmax).abs().to_degrees();
-                if e <= 0.01 {
-                    continue;
-                }
-                off += 1;
-                assert!(
-                    gap <= 2e-5,
-                    "{label}, U = {v}: the fast alpha_CLmax {} deg is {e} deg off the direct {} deg, \
-                     and the direct C_L there is {gap:e} below C_L,max: not a tie",
-                    f.alpha_clmax.to_degrees(),
-                    d.alpha_clmax.to_degrees()
-                );
-                worst_gap = worst_gap.max(gap);
                 worst_deg = worst_deg.max(e);
+                if e > 0.01 {
+                    off.push((v, e));
+                }
             }
         }
         eprintln!(
-            "{label}: {} jumps of the fast alpha_CLmax beyond 0.01 deg; of {probed} speeds next to them \
-             {off} off by more than 0.01 deg (worst {worst_deg:.3} deg), the direct C_L there at most \
-             {worst_gap:.1e} below C_L,max",
+            "{label}: {} jumps of the fast alpha_CLmax beyond 0.01 deg; at {probed} speeds next to them \
+             alpha_CLmax at most {worst_deg:.2e} deg from the direct one",
             jumps.len()
+        );
+        assert!(
+            off.is_empty(),
+            "{label}: alpha_CLmax more than 0.01 deg off at (U, deg) {off:?}"
         );
     }
 }
@@ -500,11 +467,11 @@ fn fast_path_matches_direct_at_random_speeds_and_angles() {
     // The other fast-path tests sample two fixed positions of every table interval; here a
     // seeded xorshift draws (U, α) anywhere in 0.05–20 m/s (log-uniform) and ±30°, on the
     // default flipper and the three issue-8 geometries: C_L and stall fraction within 1e-4,
-    // C_D within 1e-5, α_onset and α_full within 0.01°, C_L,max within 1e-4, and α_CLmax
-    // within 0.01° or, at a tie of two maxima, on one whose direct C_L is within 2e-5 of
-    // C_L,max (see the test above). A probe of 300 draws each (2026-12-24): worst |dC_L|
-    // 2.7e-6, stall fraction 2.3e-5, C_D 7.6e-8, α_onset/α_full 9.9e-4°, C_L,max 5.7e-6;
-    // α_CLmax beyond 0.01° at 7 of 300 hydrofoil draws, 1 default, 1 table wing, 0 UUV fin.
+    // C_D within 1e-5, the derived angles (α_CLmax among them) within 0.01°, C_L,max within
+    // 1e-4. A probe of 300 draws each (2026-12-24): worst |dC_L| 2.7e-6, stall fraction
+    // 2.3e-5, C_D 7.6e-8, α_onset/α_full 9.9e-4°, C_L,max 5.7e-6; α_CLmax beyond 0.01° at 7
+    // of 300 hydrofoil draws, 1 default, 1 table wing, 0 UUV fin before the tie segments
+    // (see the test above), none with them.
     let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut uniform = move || {
         x ^= x << 13;
@@ -514,7 +481,7 @@ fn fast_path_matches_direct_at_random_speeds_and_angles() {
     };
     for (label, p) in four_geometries() {
         let m = Model::new(&p).unwrap();
-        let (mut cl, mut sf, mut cd, mut deg, mut clm, mut ties) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0);
+        let (mut cl, mut sf, mut cd, mut deg, mut clm) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for _ in 0..60 {
             let u = (0.05f64.ln() + uniform() * 400f64.ln()).exp();
             let a = (-30.0 + 60.0 * uniform()).to_radians();
@@ -528,20 +495,11 @@ fn fast_path_matches_direct_at_random_speeds_and_angles() {
             for (p, q) in [(fs.alpha_onset, ds.alpha_onset), (fs.alpha_full, ds.alpha_full)] {
                 deg = deg.max((p - q).abs().to_degrees());
             }
-            if (fs.alpha_clmax - ds.alpha_clmax).abs().to_degrees() > 0.01 {
-                let (_, gap) = direct_at(&m, u, fs.alpha_clmax);
-                assert!(
-                    gap <= 2e-5,
-                    "{label}, U = {u}: alpha_CLmax {} deg against {} deg, not a tie (C_L {gap:e} below)",
-                    fs.alpha_clmax.to_degrees(),
-                    ds.alpha_clmax.to_degrees()
-                );
-                ties += 1;
-            }
+            deg = deg.max((fs.alpha_clmax - ds.alpha_clmax).abs().to_degrees());
         }
         eprintln!(
             "{label}, 60 random (U, alpha): |dC_L| {cl:.1e}, |d stall fraction| {sf:.1e}, |dC_D| {cd:.1e}, \
-             |d alpha_onset, alpha_full| {deg:.1e} deg, |dC_L,max| {clm:.1e}; {ties} ties"
+             |d alpha_onset, alpha_CLmax, alpha_full| {deg:.1e} deg, |dC_L,max| {clm:.1e}"
         );
         assert!(
             cl <= 1e-4 && sf <= 1e-4 && clm <= 1e-4,

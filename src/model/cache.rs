@@ -21,8 +21,8 @@ use sha2::{Digest, Sha256};
 /// The first bytes of a table file.
 const MAGIC: &[u8; 8] = b"FLTABLE\n";
 /// Version of the file layout and of the table's encoding; part of the key too (2: the
-/// piecewise derived-angle levels, levels.rs).
-pub const FORMAT_VERSION: u32 = 3;
+/// piecewise derived-angle levels, levels.rs; 4: the α_CLmax tie segments).
+pub const FORMAT_VERSION: u32 = 4;
 /// magic, format version, key, payload length, payload CRC-32.
 const HEADER: usize = 8 + 4 + 32 + 8 + 4;
 
@@ -133,7 +133,7 @@ impl SpeedTable {
     /// Whether a decoded table fits a wing of `n_st` stations: every length as
     /// [`Model::build_table`] makes it, every stored index in range (so the query cannot
     /// index out of bounds even if a file with a valid checksum held nonsense).
-    fn check(&self, n_st: usize) -> Result<(), String> {
+    pub(super) fn check(&self, n_st: usize) -> Result<(), String> {
         let fail = |what: &str| Err(format!("inconsistent table: {what}"));
         let n = self.nodes;
         if n < 4 || self.n_st != n_st || !(self.step.is_finite() && self.step > 0.0) || !self.ln_lo.is_finite() {
@@ -178,6 +178,21 @@ impl SpeedTable {
             .any(|&c| (c & !LINEAR) as usize >= self.n_candidates)
         {
             return fail("candidate indices");
+        }
+        let ties_ordered = self.tie_index.len() == self.sub_nodes
+            && self.tie_index.first() == Some(&0)
+            && self.tie_index.last().map(|&k| k as usize) == Some(self.ties.len())
+            && self.tie_index.windows(2).all(|w| w[0] <= w[1]);
+        let segments_sound = self.ties.iter().all(|s| {
+            (0.0..=1.0).contains(&s.x0)
+                && s.x0 < s.x1
+                && s.x1 <= 1.0
+                && !s.knots.is_empty()
+                && s.knots.windows(2).all(|w| w[0].0 <= w[1].0)
+                && s.knots.iter().all(|k| k.0.is_finite() && k.1.is_finite())
+        });
+        if !ties_ordered || !segments_sound {
+            return fail("tie segments");
         }
         Ok(())
     }

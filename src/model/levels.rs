@@ -33,9 +33,9 @@
 //! moves only C_L,max still makes a piece, a kink of C_L,max alone does not; inside the
 //! pieces, where C_L,max has a kink because the maximum moves to another local maximum, it
 //! is bisected too, but only where it disagrees with the candidate maxima (step 3b of
-//! [`Levels::new`]: a few exact values a build); α_CLmax keeps the candidate maxima of the uniform grid (mod.rs): it is an argmax, which
-//! jumps between two maxima wherever their C_L cross, and pieces between knots would blend
-//! the two.
+//! [`Levels::new`]: a few exact values a build); α_CLmax keeps the candidate maxima of the
+//! uniform grid and the tie segments (mod.rs): it is an argmax, which jumps between two
+//! maxima wherever their C_L cross, and pieces between knots would blend the two.
 
 use super::{NumericalFailure, SUB};
 

@@ -337,6 +337,63 @@ fn interior_max(x0: f64, x1: f64, slope: impl Fn(f64) -> f64) -> Option<f64> {
     interior_max_with(x0, x1, slope(inner_right(x0, x1)), slope)
 }
 
+/// What a later point of [`window_max`] must exceed the best so far by to win (C_L): on a
+/// plateau of C_L, every station stalled and C_L = C_l,post, the first point, where the
+/// last cell's stalled fraction at its range's end is 1 only to ~1e-10 (its value there 9e-11
+/// below the plateau's, measured at 0.07 m/s with fixed-speed calibration), as the direct
+/// sweep reports it. Two distinct maxima within 1e-9 of each other swap only over ~1e-6 of
+/// ln U.
+pub const PLATEAU: f64 = 1e-9;
+
+/// The largest C_L over |α| ∈ [lo, hi] of a curve given by sums already made and the cells
+/// in transition somewhere in the window: `att` is the Σ of the attached lift weights of the
+/// stations attached over the whole window, `st` the Σ of the stalled lift weights of those
+/// stalled over it, `active` the (attached weight, stalled weight, cell) of every other
+/// station. The points looked at are those of [`summarize`]: the window's ends, every
+/// breakpoint inside it and every interior stationary maximum between neighbouring ones
+/// (bisection on the slope). Returns (α, C_L) of the largest, the first of equal ones
+/// (within [`PLATEAU`]).
+pub fn window_max(att: f64, st: f64, active: &[(f64, f64, Cell)], lo: f64, hi: f64, planform_area: f64) -> (f64, f64) {
+    let scale = 2.0 / planform_area;
+    let value = |a: f64| {
+        let mut v = att * a + st;
+        for (w_on, w_off, e) in active {
+            let f = e.fraction(a).0;
+            v += (1.0 - f) * w_on * a + f * w_off;
+        }
+        scale * v
+    };
+    let slope = |a: f64| {
+        let mut d = att;
+        for (w_on, w_off, e) in active {
+            let (f, df) = e.fraction(a);
+            d += (1.0 - f) * w_on - df * (w_on * a - w_off);
+        }
+        scale * d
+    };
+    let mut xs = vec![lo, hi];
+    for (_, _, e) in active {
+        xs.extend(e.breakpoints().into_iter().filter(|&b| b > lo && b < hi));
+    }
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let mut best = (lo, f64::MIN);
+    let mut consider = |x: f64, v: f64| {
+        if v > best.1 + PLATEAU {
+            best = (x, v);
+        }
+    };
+    for (k, &x) in xs.iter().enumerate() {
+        if k > 0 {
+            if let Some(xv) = interior_max(xs[k - 1], x, slope) {
+                consider(xv, value(xv));
+            }
+        }
+        consider(x, value(x));
+    }
+    best
+}
+
 /// Where [`interior_max`] looks at the slope at the right end: just inside it (at an
 /// extremum breakpoint the slope is infinite).
 #[inline]

@@ -541,12 +541,18 @@ struct SpeedTable {
     /// of its maximum at some sub-node, identified by its breakpoints so that it can be
     /// followed in speed, with its (α, C_L) at every sub-node (index c * sub_nodes + s).
     /// The query takes the largest interpolated C_L among the candidates of its sub-stencil,
-    /// so a switch of the maximum from one local maximum to another is followed, not smeared.
+    /// so a switch of the maximum from one local maximum to another is followed, not smeared;
+    /// where that pick is wrong (maxima within the candidates' C_L error of each other), the
+    /// tie segments below hold the per-cycle curve's own α_CLmax.
     sub_nodes: usize,
     sub_levels: Vec<(f64, f64)>,
     sub_candidates: Vec<(f64, f64)>,
     sub_stencil_candidates: Vec<Vec<u32>>,
     n_candidates: usize,
+    /// Per sub-interval k the stretches where α_CLmax is the per-cycle curve's own
+    /// (`ties[tie_index[k]..tie_index[k + 1]]`, [`TieSegment`]).
+    tie_index: Vec<u32>,
+    ties: Vec<TieSegment>,
     /// The query's copy of the two fields above: each sub-stencil's candidates with their
     /// four (α, C_L) values side by side (`packed[packed_start[sb]..packed_start[sb + 1]]`),
     /// so that the query reads one short run of memory instead of one scattered row per
@@ -618,6 +624,50 @@ fn candidate_range(p: &PackedCandidate, reach: &([bool; 4], f64, std::ops::Range
 
 /// Sub-intervals of the derived-angle grid per speed-table interval.
 const SUB: usize = 8;
+
+/// How far beyond the candidates' interpolated α the per-cycle curve's maximum is searched
+/// ([`Model::clmax_window`]), rad (0.01°: ten times the candidates' α error).
+const TIE_MARGIN: f64 = 0.01 * std::f64::consts::PI / 180.0;
+
+/// Where the candidates' pick of α_CLmax differs from the per-cycle curve's own by more than
+/// this (rad, 0.003°: three times the candidates' α error, a third of the 0.01°),
+/// the table stores the per-cycle curve's α_CLmax instead ([`TieSegment`]).
+const TIE_DELTA: f64 = 0.003 * std::f64::consts::PI / 180.0;
+
+/// The per-cycle curve's α_CLmax is checked against the candidates' pick at this many
+/// evenly spaced points of every sub-interval (and at both sides of every jump of the pick).
+const TIE_SAMPLES: usize = 8;
+
+/// Where the pick and the curve part, the boundary is bisected down to this (sub-steps:
+/// 1.8e-6 in ln U).
+const TIE_BISECT: f64 = 1e-4;
+
+/// A stretch of a sub-interval, local positions [x0, x1) of it, where the candidates'
+/// pick of α_CLmax is wrong (two or more maxima of C_L within the candidates' C_L error of
+/// each other: they cross in speed a little away from where the interpolated candidates
+/// cross): α_CLmax there is the per-cycle curve's own, linear between knots (x, α) taken
+/// exactly at build time (two knots at the same x where it jumps: the right one holds).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct TieSegment {
+    x0: f64,
+    x1: f64,
+    knots: Vec<(f64, f64)>,
+}
+
+impl TieSegment {
+    fn eval(&self, x: f64) -> f64 {
+        let k = &self.knots;
+        let r = k.partition_point(|p| p.0 <= x).clamp(1, k.len().max(1));
+        if k.len() == 1 || r == k.len() {
+            return k[r - 1].1;
+        }
+        let ((xa, a), (xb, b)) = (k[r - 1], k[r]);
+        if xb <= xa {
+            return b;
+        }
+        a + (b - a) * ((x - xa) / (xb - xa)).clamp(0.0, 1.0)
+    }
+}
 
 /// Flag in a sub-stencil candidate entry: interpolate this candidate linearly.
 const LINEAR: u32 = 1 << 31;
@@ -829,6 +879,16 @@ impl SpeedTable {
     fn speed(&self, m: usize) -> f64 {
         (self.ln_lo + self.step * m as f64).exp()
     }
+
+    /// α_CLmax of a [`TieSegment`] of sub-interval `k` holding local position `f`, if any.
+    #[inline]
+    fn tie_alpha(&self, k: usize, f: f64) -> Option<f64> {
+        let (a, b) = (*self.tie_index.get(k)? as usize, *self.tie_index.get(k + 1)? as usize);
+        self.ties[a..b]
+            .iter()
+            .find(|s| f >= s.x0 && f < s.x1)
+            .map(|s| s.eval(f))
+    }
 }
 
 /// The table's per-cycle curve for levels.rs: its exact levels and C_L,max.
@@ -921,6 +981,8 @@ impl Model {
                 sub_candidates: Vec::new(),
                 sub_stencil_candidates: Vec::new(),
                 n_candidates: 0,
+                tie_index: Vec::new(),
+                ties: Vec::new(),
                 packed: Vec::new(),
                 packed_start: Vec::new(),
                 levels: levels::Levels::default(),
@@ -1370,6 +1432,8 @@ impl Model {
             sub_candidates: Vec::new(),
             sub_stencil_candidates: Vec::new(),
             n_candidates: 0,
+            tie_index: Vec::new(),
+            ties: Vec::new(),
             packed: Vec::new(),
             packed_start: Vec::new(),
             levels: levels::Levels::default(),
@@ -1475,6 +1539,7 @@ impl Model {
         t.sub_candidates = cand;
         t.n_candidates = maxima.len();
         t.pack_candidates();
+        self.build_ties(t)?;
         // 3. the levels piecewise where a sub-stencil crosses a switch of an override (a
         //    located break in the interval it serves), with both sides of the switch (just
         //    left of `split` and at it) as knots (levels.rs)
@@ -1501,6 +1566,109 @@ impl Model {
         let map = |n: usize, f: &(dyn Fn(usize) -> levels::Values + Sync)| par_map(n, f);
         let lv = levels::Levels::new(&sub_values, &jumps, &src, &map)?;
         t.levels = lv;
+        Ok(())
+    }
+
+    /// The [`TieSegment`]s of table `t` (after its candidates are packed): in every
+    /// sub-interval, the per-cycle curve's α_CLmax ([`Self::exact_clmax`]) against the
+    /// candidates' pick at [`TIE_SAMPLES`] + 1 points and at both sides of every jump of the
+    /// pick (found on a grid of 256 and bisected); wherever the two part by more than
+    /// [`TIE_DELTA`] the boundary is bisected to [`TIE_BISECT`], and so is every jump of the
+    /// curve's α_CLmax inside such a stretch.
+    fn build_ties(&self, t: &mut SpeedTable) -> Result<(), NumericalFailure> {
+        let tv: &SpeedTable = t;
+        let n_sub = tv.sub_nodes - 1;
+        let segs = par_map(n_sub, |k| {
+            let node = |f: f64| (k as f64 + f) / SUB as f64;
+            let pick = |f: f64| tv.uniform_summary(node(f)).alpha_clmax.max(0.0);
+            let exact = |f: f64| {
+                let (lo, hi) = Self::clmax_window(tv, node(f));
+                self.exact_clmax(tv, node(f), lo, hi).0.max(0.0)
+            };
+            // probe positions: the samples, and both sides of each jump of the pick
+            let mut probes: Vec<f64> = (0..=TIE_SAMPLES).map(|j| j as f64 / TIE_SAMPLES as f64).collect();
+            let grid = 256;
+            let mut prev = pick(0.0);
+            for g in 1..=grid {
+                let f = g as f64 / grid as f64;
+                let a = pick(f);
+                if (a - prev).abs() > TIE_DELTA {
+                    let (mut l, mut r) = ((g - 1) as f64 / grid as f64, f);
+                    let al = pick(l);
+                    while r - l > TIE_BISECT {
+                        let m = 0.5 * (l + r);
+                        if (pick(m) - al).abs() <= TIE_DELTA {
+                            l = m;
+                        } else {
+                            r = m;
+                        }
+                    }
+                    probes.push(l);
+                    probes.push(r);
+                }
+                prev = a;
+            }
+            probes.sort_by(f64::total_cmp);
+            probes.dedup();
+            // (position, the curve's α_CLmax, whether the pick is off it)
+            let point = |f: f64| {
+                let e = exact(f);
+                (f, e, (pick(f) - e).abs() > TIE_DELTA)
+            };
+            let mut pts: Vec<(f64, f64, bool)> = probes.iter().map(|&f| point(f)).collect();
+            // bisect every change of "off", and every jump of the curve's α_CLmax between two
+            // points that are off
+            let mut q = 0;
+            while q + 1 < pts.len() {
+                let (p0, p1) = (pts[q], pts[q + 1]);
+                let split = p0.2 != p1.2 || (p0.2 && p1.2 && (p0.1 - p1.1).abs() > TIE_DELTA);
+                if split && p1.0 - p0.0 > TIE_BISECT {
+                    let m = point(0.5 * (p0.0 + p1.0));
+                    pts.insert(q + 1, m);
+                } else {
+                    q += 1;
+                }
+            }
+            // the stretches where the pick is off
+            let mut out = Vec::new();
+            let mut q = 0;
+            while q < pts.len() {
+                if !pts[q].2 {
+                    q += 1;
+                    continue;
+                }
+                let start = q;
+                while q < pts.len() && pts[q].2 {
+                    q += 1;
+                }
+                let run = &pts[start..q];
+                // from midway to the point before (a boundary located to TIE_BISECT) to midway
+                // to the point after
+                let x0 = if start == 0 {
+                    0.0
+                } else {
+                    0.5 * (pts[start - 1].0 + run[0].0)
+                };
+                let x1 = if q == pts.len() {
+                    1.0
+                } else {
+                    0.5 * (run[run.len() - 1].0 + pts[q].0)
+                };
+                out.push(TieSegment {
+                    x0,
+                    x1,
+                    knots: run.iter().map(|p| (p.0, p.1)).collect(),
+                });
+            }
+            out
+        })?;
+        t.tie_index = Vec::with_capacity(n_sub + 1);
+        t.ties = Vec::new();
+        for s in segs {
+            t.tie_index.push(t.ties.len() as u32);
+            t.ties.extend(s);
+        }
+        t.tie_index.push(t.ties.len() as u32);
         Ok(())
     }
 
@@ -1740,6 +1908,9 @@ impl Model {
         let xs = x * SUB as f64;
         let k = floor_into(xs, 0, t.sub_nodes as isize - 2);
         let mut summary = t.uniform_summary(x);
+        if let Some(a) = t.tie_alpha(k, xs - k as f64) {
+            summary.alpha_clmax = a;
+        }
         if let Some([onset, full, cl_max]) = t.levels.eval(k, xs - k as f64, tt) {
             (summary.alpha_onset, summary.alpha_full, summary.cl_max) = (onset, full, cl_max);
         }
@@ -1759,6 +1930,82 @@ impl Model {
                 summary,
             }),
         }
+    }
+
+    /// The α window of the per-cycle curve's maximum at node position `x` of table `t`: the
+    /// span of the interpolated α of the candidates whose interpolated C_L is within
+    /// [`lift::NEAR_MAX`] of the largest, widened by [`TIE_MARGIN`] each side.
+    fn clmax_window(t: &SpeedTable, x: f64) -> (f64, f64) {
+        let (sb, sw, lw) = t.sub_weights(x);
+        let run = &t.packed[t.packed_start[sb] as usize..t.packed_start[sb + 1] as usize];
+        let values: Vec<(f64, f64)> = run
+            .iter()
+            .map(|p| {
+                let w = if p.linear { &lw } else { &sw };
+                (
+                    w[0] * p.cl[0] + w[1] * p.cl[1] + w[2] * p.cl[2] + w[3] * p.cl[3],
+                    w[0] * p.alpha[0] + w[1] * p.alpha[1] + w[2] * p.alpha[2] + w[3] * p.alpha[3],
+                )
+            })
+            .collect();
+        let best = values.iter().map(|v| v.0).fold(f64::MIN, f64::max);
+        let (lo, hi) = values
+            .iter()
+            .filter(|v| v.0 >= best - lift::NEAR_MAX)
+            .fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v.1), hi.max(v.1)));
+        if lo > hi {
+            return (0.0, 0.0);
+        }
+        ((lo - TIE_MARGIN).max(0.0), (hi + TIE_MARGIN).min(stall::NEVER))
+    }
+
+    /// The α and C_L of the largest C_L of table `t`'s per-cycle curve at node position `x`
+    /// over |α| ∈ [lo, hi], exactly: the cells of the stations in transition somewhere in the
+    /// window (one |α| bin at a time, from the bin's members) and the bin's sums of the
+    /// others, searched at every breakpoint and interior maximum ([`lift::window_max`]).
+    fn exact_clmax(&self, t: &SpeedTable, x: f64, lo: f64, hi: f64) -> (f64, f64) {
+        let (base, w) = lagrange4(x, t.nodes);
+        let (i, tt) = t.interval(x);
+        let n_st = self.wing.stations.len();
+        let bounds = &t.bounds[i * n_st..(i + 1) * n_st];
+        let mut best = (lo, f64::MIN);
+        let (b0, b1) = ((lo / BIN_WIDTH) as usize, ((hi / BIN_WIDTH) as usize).min(BINS - 1));
+        let mut active = Vec::new();
+        for b in b0.min(b1)..=b1 {
+            let wlo = lo.max(b as f64 * BIN_WIDTH);
+            let whi = if b + 1 == BINS {
+                hi
+            } else {
+                hi.min((b + 1) as f64 * BIN_WIDTH)
+            };
+            let bin = &t.bins[i * BINS + b];
+            let (mut att, mut st) = (bin.on.lift, bin.off.lift);
+            active.clear();
+            for &m in &t.members[bin.start as usize..bin.end as usize] {
+                let j = (m & !NEAR_BREAK) as usize;
+                let ld = &self.wing.loads[j];
+                let (blo, bhi) = bounds[j];
+                let (clo, chi, e) = if bhi <= wlo || blo >= whi {
+                    (blo, bhi, None)
+                } else {
+                    let e = t.member_cell(m, base, &w, i, tt);
+                    let (clo, chi) = e.range();
+                    (clo, chi, Some(e))
+                };
+                if chi <= wlo {
+                    st += ld.stalled;
+                } else if clo >= whi {
+                    att += ld.attached;
+                } else if let Some(e) = e {
+                    active.push((ld.attached, ld.stalled, e));
+                }
+            }
+            let (a, c) = lift::window_max(att, st, &active, wlo, whi, self.wing.area);
+            if c > best.1 + lift::PLATEAU {
+                best = (a, c);
+            }
+        }
+        best
     }
 
     /// The angle's part of the query, at a valid angle.
@@ -1997,6 +2244,14 @@ impl Model {
 }
 
 impl Model {
+    /// Number of the stretches where α_CLmax is the per-cycle curve's own rather than the
+    /// candidates' pick ([`TieSegment`]), and the share of the table's ln U range they cover.
+    pub fn table_tie_segments(&self) -> (usize, f64) {
+        let t = &self.table;
+        let covered: f64 = t.ties.iter().map(|s| s.x1 - s.x0).sum();
+        (t.ties.len(), covered / (t.sub_nodes.max(2) - 1) as f64)
+    }
+
     /// Number of candidate maxima of C_L followed through the speed table.
     pub fn table_candidates(&self) -> usize {
         self.table.n_candidates
@@ -2211,5 +2466,99 @@ pub(crate) mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_exact_maximum_in_a_window_is_the_sweep_s_maximum_of_the_per_cycle_curve() {
+        // Model::exact_clmax (bins, bounds, the members' cells and lift::window_max) against
+        // lift::summarize on every station's interpolated cell (no bins): over 0…30° it must
+        // find the same C_L,max, at an α where the per-cycle curve has that C_L, at speeds
+        // across the table on the default flipper and the hydrofoil
+        for p in [ModelParams::default(), hydrofoil()] {
+            let m = Model::new(&p).unwrap();
+            let t = &m.table;
+            for k in 0..12 {
+                let x = (t.nodes - 1) as f64 * (k as f64 + 0.41) / 12.0;
+                let u = (t.ln_lo + t.step * x).exp();
+                let (base, w) = lagrange4(x, t.nodes);
+                let (i, tt) = t.interval(x);
+                let cells: Vec<lift::Cell> = (0..t.n_st).map(|j| t.cell(j, base, &w, i, tt)).collect();
+                let (s, _) = lift::summarize(&m.wing.stations, &cells, m.wing.area, 0.01, 0.99);
+                let (a, c) = m.exact_clmax(t, x, 0.0, 30f64.to_radians());
+                let at = lift::sums(&m.wing.stations, &cells, m.wing.area, a).lift_coefficient;
+                assert!(
+                    (c - s.cl_max).abs() <= 2e-9 && (at - c).abs() <= 1e-12,
+                    "U {u}: window maximum {c} at {a} (curve there {at}), sweep {} at {}",
+                    s.cl_max,
+                    s.alpha_clmax
+                );
+                // and inside a narrow window around the sweep's α_CLmax, the same point
+                let (a2, c2) = m.exact_clmax(t, x, (s.alpha_clmax - 1e-3).max(0.0), s.alpha_clmax + 1e-3);
+                assert!((c2 - s.cl_max).abs() <= 2e-9, "U {u}: narrow window {c2} at {a2}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_tie_segment_is_linear_between_its_knots_and_takes_the_right_value_at_a_jump() {
+        let seg = TieSegment {
+            x0: 0.1,
+            x1: 0.9,
+            knots: vec![(0.2, 1.0), (0.4, 2.0), (0.6, 2.5), (0.6, 7.0), (0.8, 8.0)],
+        };
+        // before the first knot: its value; between knots: linear; at a double knot: the
+        // right one; after the last: its value
+        for (x, want) in [
+            (0.1, 1.0),
+            (0.2, 1.0),
+            (0.3, 1.5),
+            (0.5, 2.25),
+            (0.6, 7.0),
+            (0.7, 7.5),
+            (0.85, 8.0),
+        ] {
+            assert!((seg.eval(x) - want).abs() < 1e-12, "x {x}: {} vs {want}", seg.eval(x));
+        }
+        let one = TieSegment {
+            x0: 0.0,
+            x1: 1.0,
+            knots: vec![(0.5, 3.0)],
+        };
+        assert_eq!(one.eval(0.0).to_bits(), 3f64.to_bits());
+        assert_eq!(one.eval(0.99).to_bits(), 3f64.to_bits());
+    }
+
+    #[test]
+    fn tie_segments_survive_the_cache_and_a_broken_one_is_refused() {
+        let p = ModelParams::default();
+        let m = Model::new(&p).unwrap();
+        let (n, share) = m.table_tie_segments();
+        assert!(
+            n > 0 && share > 0.0 && share < 0.5,
+            "{n} segments over {share} of the range"
+        );
+        let key = cache::key(&p, Downwash::Full);
+        let image = m.table_image(&key).unwrap();
+        let mut fresh = Model::without_table(&p, Downwash::Full).unwrap();
+        fresh.install_table_image(&image, &key).unwrap();
+        assert_eq!(fresh.table.ties, m.table.ties);
+        assert_eq!(fresh.table.tie_index, m.table.tie_index);
+        // a speed inside every segment: the same α_CLmax, bit for bit
+        for (k, w) in m.table.tie_index.windows(2).enumerate() {
+            for seg in &m.table.ties[w[0] as usize..w[1] as usize] {
+                let x = (k as f64 + 0.5 * (seg.x0 + seg.x1)) / SUB as f64;
+                let u = (m.table.ln_lo + m.table.step * x).exp();
+                let (a, b) = (m.evaluate(u, 0.0).unwrap(), fresh.evaluate(u, 0.0).unwrap());
+                assert_eq!(a.summary.alpha_clmax.to_bits(), b.summary.alpha_clmax.to_bits());
+            }
+        }
+        let n_st = m.wing.stations.len();
+        assert_eq!(m.table.check(n_st), Ok(()));
+        let mut broken = m.table.clone();
+        broken.ties[0].x1 = broken.ties[0].x0;
+        assert!(broken.check(n_st).is_err(), "an empty segment passes");
+        let mut broken = m.table.clone();
+        broken.tie_index.pop();
+        assert!(broken.check(n_st).is_err(), "a short index passes");
     }
 }
