@@ -422,8 +422,8 @@ fn alpha_clmax_matches_the_direct_computation_next_to_every_jump() {
     // maxima, and the table now stores its α_CLmax wherever the candidates' pick departs
     // from it by more than 0.003° (TieSegment, src/model/mod.rs), the boundaries bisected to
     // 1.8e-6 in ln U. A scan with the direct jumps bisected (examples/alpha_clmax_ties.rs,
-    // 2026-12-25) leaves 4.4e-4 in ln U (0.007 % of the range, widest 6.7e-5) on the
-    // hydrofoil and 1.6–2.7e-4 on the others, each at a jump of the direct α_CLmax.
+    // 2026-12-25) leaves 3.3e-4 in ln U (0.006 % of the range, widest 6.7e-5) on the
+    // hydrofoil and 0.7–1.0e-4 on the others, each at a jump of the direct α_CLmax.
     // Asserted here: at ±1e-4 in ln U of every jump of the fast α_CLmax beyond 0.01° in a
     // scan of 100 000 speeds, both are within 0.01° (the jumps: where the candidates' pick
     // was wrong before; fails with the tie segments left out).

@@ -42,8 +42,8 @@
 //! - stall fraction non-decreasing in |α| at fixed U (the stalled set only grows);
 //! - C_L odd in α (the wing is symmetric): C_L(−α) = −C_L(α);
 //! - the per-cycle fast path equals the direct computation within the documented
-//!   tolerance (1e-4 in C_L, C_L,max and stall fraction, 0.01° in α_onset and α_full; α_CLmax
-//!   to 0.01° or, at a near-tie of two maxima, where C_L is the maximum to 1e-4);
+//!   tolerance (1e-4 in C_L, C_L,max and stall fraction, 0.01° in α_onset, α_CLmax and
+//!   α_full);
 //! - down to chord Reynolds 1e4, fast and direct: no derived angle below 0, α_onset ≤
 //!   α_full, and α_onset = 0 where the stall fraction at α = 0 is 1 % or more.
 
@@ -178,16 +178,11 @@ proptest! {
             ] {
                 prop_assert!((x - y).abs() <= deg, "{name} fast {x} direct {y} at U {u}");
             }
-            // α_CLmax is an argmax: where two local maxima of C_L(α) are within the C_L
-            // tolerance of each other it may sit at either (found: 0.023° apart at t/c 0.158,
-            // k = 1). Then C_L at the fast α_CLmax must still be the maximum, to 1e-4.
+            // α_CLmax too (until 2026-12-25 only "C_L at the fast α_CLmax is the maximum to
+            // 1e-4" where two local maxima tie, found 0.023° apart at t/c 0.158, k = 1; now the
+            // table holds the per-cycle curve's own α_CLmax there, src/model/mod.rs TieSegment)
             let (x, y) = (f.summary.alpha_clmax, d.summary.alpha_clmax);
-            if (x - y).abs() > deg {
-                let at = m.evaluate_direct(u, x).map_err(|e| TestCaseError::fail(format!("{e}")))?;
-                prop_assert!((at.lift_coefficient - d.summary.cl_max).abs() <= 1e-4,
-                    "alpha_clmax fast {x} direct {y} at U {u}, and C_L there {} is not the maximum {}",
-                    at.lift_coefficient, d.summary.cl_max);
-            }
+            prop_assert!((x - y).abs() <= deg, "alpha_clmax fast {x} direct {y} at U {u}");
             prop_assert!((f.summary.cl_max - d.summary.cl_max).abs() <= 1e-4,
                 "cl_max fast {} direct {} at U {u}", f.summary.cl_max, d.summary.cl_max);
         }

@@ -337,32 +337,23 @@ fn interior_max(x0: f64, x1: f64, slope: impl Fn(f64) -> f64) -> Option<f64> {
     interior_max_with(x0, x1, slope(inner_right(x0, x1)), slope)
 }
 
-/// What a later point of [`window_max`] must exceed the best so far by to win (C_L): on a
-/// plateau of C_L, every station stalled and C_L = C_l,post, the first point, where the
-/// last cell's stalled fraction at its range's end is 1 only to ~1e-10 (its value there 9e-11
-/// below the plateau's, measured at 0.07 m/s with fixed-speed calibration), as the direct
-/// sweep reports it. Two distinct maxima within 1e-9 of each other swap only over ~1e-6 of
-/// ln U.
-pub const PLATEAU: f64 = 1e-9;
-
 /// The largest C_L over |α| ∈ [lo, hi] of a curve given by sums already made and the cells
 /// in transition somewhere in the window: `att` is the Σ of the attached lift weights of the
 /// stations attached over the whole window, `st` the Σ of the stalled lift weights of those
 /// stalled over it, `active` the (attached weight, stalled weight, cell) of every other
-/// station. The points looked at are those of [`summarize`]: the window's ends, every
-/// breakpoint inside it and every interior stationary maximum between neighbouring ones
-/// (bisection on the slope). Returns (α, C_L) of the largest, the first of equal ones
-/// (within [`PLATEAU`]).
+/// station. The points looked at are those of [`summarize`]: every breakpoint inside the
+/// window, every interior stationary maximum between neighbouring ones (bisection on the
+/// slope; the window's ends bound the first and last piece) and α = 0 when the window starts
+/// there; the first of equal ones, in ascending α, as the sweep takes them. The window's
+/// ends are not points of their own (the sweep has none there: on a wing stalled all through,
+/// C_L = C_l,post beyond the last breakpoint, and the last cell's stalled fraction at its
+/// range's end is 1 only to ~1e-10, so an end would beat the plateau's first point, which the
+/// sweep reports). Returns (α, C_L), C_L = f64::MIN where the window holds none of those
+/// points (or is empty, lo > hi): the caller then compares the window's ends
+/// ([`window_value`]).
 pub fn window_max(att: f64, st: f64, active: &[(f64, f64, Cell)], lo: f64, hi: f64, planform_area: f64) -> (f64, f64) {
     let scale = 2.0 / planform_area;
-    let value = |a: f64| {
-        let mut v = att * a + st;
-        for (w_on, w_off, e) in active {
-            let f = e.fraction(a).0;
-            v += (1.0 - f) * w_on * a + f * w_off;
-        }
-        scale * v
-    };
+    let value = |a: f64| window_value(att, st, active, a, planform_area);
     let slope = |a: f64| {
         let mut d = att;
         for (w_on, w_off, e) in active {
@@ -371,6 +362,9 @@ pub fn window_max(att: f64, st: f64, active: &[(f64, f64, Cell)], lo: f64, hi: f
         }
         scale * d
     };
+    if lo > hi {
+        return (lo, f64::MIN);
+    }
     let mut xs = vec![lo, hi];
     for (_, _, e) in active {
         xs.extend(e.breakpoints().into_iter().filter(|&b| b > lo && b < hi));
@@ -379,19 +373,33 @@ pub fn window_max(att: f64, st: f64, active: &[(f64, f64, Cell)], lo: f64, hi: f
     xs.dedup();
     let mut best = (lo, f64::MIN);
     let mut consider = |x: f64, v: f64| {
-        if v > best.1 + PLATEAU {
+        if v > best.1 {
             best = (x, v);
         }
     };
+    let last = xs.len() - 1;
     for (k, &x) in xs.iter().enumerate() {
         if k > 0 {
             if let Some(xv) = interior_max(xs[k - 1], x, slope) {
                 consider(xv, value(xv));
             }
         }
-        consider(x, value(x));
+        let end = (k == 0 && x > 0.0) || (k == last && k > 0);
+        if !end {
+            consider(x, value(x));
+        }
     }
     best
+}
+
+/// C_L at |α| = `a` of the curve of [`window_max`] (`a` inside its window).
+pub fn window_value(att: f64, st: f64, active: &[(f64, f64, Cell)], a: f64, planform_area: f64) -> f64 {
+    let mut v = att * a + st;
+    for (w_on, w_off, e) in active {
+        let f = e.fraction(a).0;
+        v += (1.0 - f) * w_on * a + f * w_off;
+    }
+    2.0 / planform_area * v
 }
 
 /// Where [`interior_max`] looks at the slope at the right end: just inside it (at an

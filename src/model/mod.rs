@@ -1969,6 +1969,7 @@ impl Model {
         let n_st = self.wing.stations.len();
         let bounds = &t.bounds[i * n_st..(i + 1) * n_st];
         let mut best = (lo, f64::MIN);
+        let mut ends = (f64::MIN, f64::MIN);
         let (b0, b1) = ((lo / BIN_WIDTH) as usize, ((hi / BIN_WIDTH) as usize).min(BINS - 1));
         let mut active = Vec::new();
         for b in b0.min(b1)..=b1 {
@@ -2001,9 +2002,20 @@ impl Model {
                 }
             }
             let (a, c) = lift::window_max(att, st, &active, wlo, whi, self.wing.area);
-            if c > best.1 + lift::PLATEAU {
+            if c > best.1 {
                 best = (a, c);
             }
+            if b == b0.min(b1) {
+                ends.0 = lift::window_value(att, st, &active, wlo, self.wing.area);
+            }
+            if b == b1 {
+                ends.1 = lift::window_value(att, st, &active, whi, self.wing.area);
+            }
+        }
+        // no breakpoint or stationary point in the whole window: the larger end (the first
+        // of equal ones)
+        if best.1 <= f64::MIN {
+            best = if ends.1 > ends.0 { (hi, ends.1) } else { (lo, ends.0) };
         }
         best
     }
