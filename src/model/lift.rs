@@ -365,38 +365,46 @@ pub fn window_max(att: f64, st: f64, active: &[(f64, f64, Cell)], lo: f64, hi: f
     if lo > hi {
         return (lo, f64::MIN);
     }
-    let mut xs = vec![lo, hi];
+    // (position, whether it is a point of the sweep): the ends, and every breakpoint in the
+    // closed window (one on an end is a point there)
+    let mut xs = vec![(lo, lo == 0.0), (hi, false)];
     for (_, _, e) in active {
-        xs.extend(e.breakpoints().into_iter().filter(|&b| b > lo && b < hi));
+        xs.extend(
+            e.breakpoints()
+                .into_iter()
+                .filter(|&b| b >= lo && b <= hi)
+                .map(|b| (b, true)),
+        );
     }
-    xs.sort_by(f64::total_cmp);
-    xs.dedup();
+    xs.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
+    xs.dedup_by(|later, first| later.0.to_bits() == first.0.to_bits());
     let mut best = (lo, f64::MIN);
     let mut consider = |x: f64, v: f64| {
         if v > best.1 {
             best = (x, v);
         }
     };
-    let last = xs.len() - 1;
-    for (k, &x) in xs.iter().enumerate() {
+    for (k, &(x, point)) in xs.iter().enumerate() {
         if k > 0 {
-            if let Some(xv) = interior_max(xs[k - 1], x, slope) {
+            if let Some(xv) = interior_max(xs[k - 1].0, x, slope) {
                 consider(xv, value(xv));
             }
         }
-        let end = (k == 0 && x > 0.0) || (k == last && k > 0);
-        if !end {
+        if point {
             consider(x, value(x));
         }
     }
     best
 }
 
-/// C_L at |α| = `a` of the curve of [`window_max`] (`a` inside its window).
+/// C_L at |α| = `a` of the curve of [`window_max`] (`a` inside its window), as the sweep of
+/// [`summarize`] values a breakpoint: a cell whose range starts at `a` or above is still
+/// attached there (the left limit: a cell with all three breakpoints at `a`, a step of the
+/// stall fraction, counts as attached at `a`, where C_L is largest).
 pub fn window_value(att: f64, st: f64, active: &[(f64, f64, Cell)], a: f64, planform_area: f64) -> f64 {
     let mut v = att * a + st;
     for (w_on, w_off, e) in active {
-        let f = e.fraction(a).0;
+        let f = if e.range().0 >= a { 0.0 } else { e.fraction(a).0 };
         v += (1.0 - f) * w_on * a + f * w_off;
     }
     2.0 / planform_area * v

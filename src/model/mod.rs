@@ -1986,16 +1986,18 @@ impl Model {
                 let j = (m & !NEAR_BREAK) as usize;
                 let ld = &self.wing.loads[j];
                 let (blo, bhi) = bounds[j];
-                let (clo, chi, e) = if bhi <= wlo || blo >= whi {
+                // stalled or attached over the closed window only if strictly so: a cell that
+                // touches an end has a breakpoint there, a point of the sweep
+                let (clo, chi, e) = if bhi < wlo || blo > whi {
                     (blo, bhi, None)
                 } else {
                     let e = t.member_cell(m, base, &w, i, tt);
                     let (clo, chi) = e.range();
                     (clo, chi, Some(e))
                 };
-                if chi <= wlo {
+                if chi < wlo {
                     st += ld.stalled;
-                } else if clo >= whi {
+                } else if clo > whi {
                     att += ld.attached;
                 } else if let Some(e) = e {
                     active.push((ld.attached, ld.stalled, e));
@@ -2485,7 +2487,9 @@ pub(crate) mod tests {
         // Model::exact_clmax (bins, bounds, the members' cells and lift::window_max) against
         // lift::summarize on every station's interpolated cell (no bins): over 0…30° it must
         // find the same C_L,max, at an α where the per-cycle curve has that C_L, at speeds
-        // across the table on the default flipper and the hydrofoil
+        // across the table on the default flipper and the hydrofoil (to 1e-9: at a breakpoint
+        // where a cell's range starts, the sweep and the window count the cell as attached,
+        // lift::sums takes its fraction there, ~1e-10 above 0)
         for p in [ModelParams::default(), hydrofoil()] {
             let m = Model::new(&p).unwrap();
             let t = &m.table;
@@ -2499,7 +2503,7 @@ pub(crate) mod tests {
                 let (a, c) = m.exact_clmax(t, x, 0.0, 30f64.to_radians());
                 let at = lift::sums(&m.wing.stations, &cells, m.wing.area, a).lift_coefficient;
                 assert!(
-                    (c - s.cl_max).abs() <= 2e-9 && (at - c).abs() <= 1e-12,
+                    (c - s.cl_max).abs() <= 2e-9 && (at - c).abs() <= 1e-9,
                     "U {u}: window maximum {c} at {a} (curve there {at}), sweep {} at {}",
                     s.cl_max,
                     s.alpha_clmax
