@@ -242,7 +242,7 @@ impl Accumulator {
         let (on, off, attached, stalled) = st.load();
         self.on.add_scaled(on, 1.0 - f);
         self.off.add_scaled(off, f);
-        self.slope += (1.0 - f) * attached - df * (attached * self.a - stalled);
+        self.slope += transition_slope(attached, stalled, (f, df), self.a);
     }
 
     /// Adds a station known to be attached (stalled fraction 0).
@@ -337,15 +337,28 @@ fn interior_max(x0: f64, x1: f64, slope: impl Fn(f64) -> f64) -> Option<f64> {
     interior_max_with(x0, x1, slope(inner_right(x0, x1)), slope)
 }
 
+/// A station's share of C_L (× planform area / 2) at |α| = `a` with stalled fraction `f` of
+/// its cell: (1 − f) of its attached lift, f of its stalled lift.
+#[inline(always)]
+fn transition_lift(attached: f64, stalled: f64, f: f64, a: f64) -> f64 {
+    (1.0 - f) * attached * a + f * stalled
+}
+
+/// d/d|α| of [`transition_lift`], with `(f, df)` from [`Cell::fraction`].
+#[inline(always)]
+fn transition_slope(attached: f64, stalled: f64, (f, df): (f64, f64), a: f64) -> f64 {
+    (1.0 - f) * attached - df * (attached * a - stalled)
+}
+
 /// The largest C_L over |α| ∈ [lo, hi] of a curve given by sums already made and the cells
 /// in transition somewhere in the window: `att` is the Σ of the attached lift weights of the
 /// stations attached over the whole window, `st` the Σ of the stalled lift weights of those
 /// stalled over it, `active` the (attached weight, stalled weight, cell) of every other
-/// station. The points looked at are those of [`summarize`]: every breakpoint inside the
+/// station. The points looked at are those of [`summarize`]: every breakpoint in the closed
 /// window, every interior stationary maximum between neighbouring ones (bisection on the
 /// slope; the window's ends bound the first and last piece) and α = 0 when the window starts
 /// there; the first of equal ones, in ascending α, as the sweep takes them. The window's
-/// ends are not points of their own (the sweep has none there: on a wing stalled all through,
+/// ends are not points of their own unless a breakpoint lies there (the sweep has none: on a wing stalled all through,
 /// C_L = C_l,post beyond the last breakpoint, and the last cell's stalled fraction at its
 /// range's end is 1 only to ~1e-10, so an end would beat the plateau's first point, which the
 /// sweep reports). Returns (α, C_L), C_L = f64::MIN where the window holds none of those
@@ -357,8 +370,7 @@ pub fn window_max(att: f64, st: f64, active: &[(f64, f64, Cell)], lo: f64, hi: f
     let slope = |a: f64| {
         let mut d = att;
         for (w_on, w_off, e) in active {
-            let (f, df) = e.fraction(a);
-            d += (1.0 - f) * w_on - df * (w_on * a - w_off);
+            d += transition_slope(*w_on, *w_off, e.fraction(a), a);
         }
         scale * d
     };
@@ -405,7 +417,7 @@ pub fn window_value(att: f64, st: f64, active: &[(f64, f64, Cell)], a: f64, plan
     let mut v = att * a + st;
     for (w_on, w_off, e) in active {
         let f = if e.range().0 >= a { 0.0 } else { e.fraction(a).0 };
-        v += (1.0 - f) * w_on * a + f * w_off;
+        v += transition_lift(*w_on, *w_off, f, a);
     }
     2.0 / planform_area * v
 }
@@ -603,12 +615,11 @@ fn sweep(
     let value_of = |j: u32, a: f64| {
         let (st, e) = (&stations[j as usize], &cells[j as usize]);
         let f = e.fraction(a).0;
-        (1.0 - f) * st.attached * a + f * st.stalled
+        transition_lift(st.attached, st.stalled, f, a)
     };
     let slope_of = |j: u32, a: f64| {
         let (st, e) = (&stations[j as usize], &cells[j as usize]);
-        let (f, df) = e.fraction(a);
-        (1.0 - f) * st.attached - df * (st.attached * a - st.stalled)
+        transition_slope(st.attached, st.stalled, e.fraction(a), a)
     };
     let value = |a: f64, a_att: f64, p_st: f64, active: &[u32]| {
         let mut v = a_att * a + p_st;

@@ -1962,7 +1962,8 @@ impl Model {
     /// The α and C_L of the largest C_L of table `t`'s per-cycle curve at node position `x`
     /// over |α| ∈ [lo, hi], exactly: the cells of the stations in transition somewhere in the
     /// window (one |α| bin at a time, from the bin's members) and the bin's sums of the
-    /// others, searched at every breakpoint and interior maximum ([`lift::window_max`]).
+    /// others, searched at every breakpoint and interior maximum ([`lift::window_max`]); the
+    /// larger of the window's ends where it holds neither.
     fn exact_clmax(&self, t: &SpeedTable, x: f64, lo: f64, hi: f64) -> (f64, f64) {
         let (base, w) = lagrange4(x, t.nodes);
         let (i, tt) = t.interval(x);
@@ -1970,9 +1971,10 @@ impl Model {
         let bounds = &t.bounds[i * n_st..(i + 1) * n_st];
         let mut best = (lo, f64::MIN);
         let mut ends = (f64::MIN, f64::MIN);
-        let (b0, b1) = ((lo / BIN_WIDTH) as usize, ((hi / BIN_WIDTH) as usize).min(BINS - 1));
+        let b1 = ((hi / BIN_WIDTH) as usize).min(BINS - 1);
+        let b0 = ((lo / BIN_WIDTH) as usize).min(b1);
         let mut active = Vec::new();
-        for b in b0.min(b1)..=b1 {
+        for b in b0..=b1 {
             let wlo = lo.max(b as f64 * BIN_WIDTH);
             let whi = if b + 1 == BINS {
                 hi
@@ -1985,21 +1987,18 @@ impl Model {
             for &m in &t.members[bin.start as usize..bin.end as usize] {
                 let j = (m & !NEAR_BREAK) as usize;
                 let ld = &self.wing.loads[j];
+                // stalled or attached over the closed window only if strictly so (a cell that
+                // touches an end has a breakpoint there, a point of the sweep): by its bounds
+                // over the interval, else by its cell
                 let (blo, bhi) = bounds[j];
-                // stalled or attached over the closed window only if strictly so: a cell that
-                // touches an end has a breakpoint there, a point of the sweep
-                let (clo, chi, e) = if bhi < wlo || blo > whi {
-                    (blo, bhi, None)
-                } else {
-                    let e = t.member_cell(m, base, &w, i, tt);
-                    let (clo, chi) = e.range();
-                    (clo, chi, Some(e))
-                };
+                let e = (bhi >= wlo && blo <= whi).then(|| t.member_cell(m, base, &w, i, tt));
+                let (clo, chi) = e.map_or((blo, bhi), |e| e.range());
                 if chi < wlo {
                     st += ld.stalled;
                 } else if clo > whi {
                     att += ld.attached;
                 } else if let Some(e) = e {
+                    // (always a cell here: bounds outside the window put it in a branch above)
                     active.push((ld.attached, ld.stalled, e));
                 }
             }
@@ -2007,7 +2006,7 @@ impl Model {
             if c > best.1 {
                 best = (a, c);
             }
-            if b == b0.min(b1) {
+            if b == b0 {
                 ends.0 = lift::window_value(att, st, &active, wlo, self.wing.area);
             }
             if b == b1 {
