@@ -256,9 +256,23 @@ impl Cycle {
     /// A new sample arrived at time `now` (ns). In `on_input` mode returns the prediction
     /// to publish (if any); in `timer` mode returns a prediction only for an invalid sample.
     pub fn on_sample(&mut self, model: &Model, input: Input, value: f64, now: i64) -> Option<LiftPrediction> {
+        self.on_sample_reusing(model, &mut Reuse::default(), input, value, now)
+    }
+
+    /// [`Self::on_sample`], the evaluation through `reuse` ([`Request::complete_reusing`]:
+    /// the same message; the speed's part of the query is kept while the speed holds). One
+    /// `reuse` per model: a caller whose model changes starts a new one.
+    pub fn on_sample_reusing(
+        &mut self,
+        model: &Model,
+        reuse: &mut Reuse,
+        input: Input,
+        value: f64,
+        now: i64,
+    ) -> Option<LiftPrediction> {
         match self.on_sample_pending(input, value, now)? {
             Pending::Done(p) => Some(*p),
-            Pending::Evaluate(r) => Some(r.complete(model, &self.config.frame_id)),
+            Pending::Evaluate(r) => Some(r.complete_reusing(model, &self.config.frame_id, reuse)),
         }
     }
 
@@ -292,7 +306,15 @@ impl Cycle {
 
     /// A timer tick at time `now` (ns): the prediction to publish, if both inputs are known.
     pub fn on_timer(&mut self, model: &Model, now: i64) -> Option<LiftPrediction> {
-        self.predict(model, now)
+        self.on_timer_reusing(model, &mut Reuse::default(), now)
+    }
+
+    /// [`Self::on_timer`] through `reuse` (as [`Self::on_sample_reusing`]).
+    pub fn on_timer_reusing(&mut self, model: &Model, reuse: &mut Reuse, now: i64) -> Option<LiftPrediction> {
+        match self.pending(now)? {
+            Pending::Done(p) => Some(*p),
+            Pending::Evaluate(r) => Some(r.complete_reusing(model, &self.config.frame_id, reuse)),
+        }
     }
 
     fn invalid_prediction(&self, stamp: i64, e: QueryError) -> LiftPrediction {
@@ -302,14 +324,6 @@ impl Cycle {
     /// [`Self::on_timer`] with the model evaluation left to the caller.
     pub fn on_timer_pending(&self, now: i64) -> Option<Pending> {
         self.pending(now)
-    }
-
-    /// The prediction from the held samples at time `now`.
-    fn predict(&self, model: &Model, now: i64) -> Option<LiftPrediction> {
-        match self.pending(now)? {
-            Pending::Done(p) => Some(*p),
-            Pending::Evaluate(r) => Some(r.complete(model, &self.config.frame_id)),
-        }
     }
 
     /// What the prediction at time `now` needs: an `INVALID_INPUT` message at once, or a

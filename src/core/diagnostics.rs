@@ -130,7 +130,8 @@ pub struct Stats {
     pub cycle_time_sum: f64,
     pub cycle_time_max: f64,
     pub cycles: u64,
-    pub last: Option<LiftPrediction>,
+    /// What the last published prediction said of itself.
+    pub last: Option<LastPrediction>,
     pub model_error: Option<String>,
     pub rebuilding: bool,
     /// The model in force has no speed table yet: predictions by the direct computation.
@@ -144,6 +145,24 @@ pub struct Stats {
     pub links: Vec<InputLink>,
     /// Seconds since the node started (publisher matching is judged after `inputs.timeout`).
     pub uptime: f64,
+}
+
+/// The fields of the last prediction the diagnostics report.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LastPrediction {
+    pub status: u8,
+    pub status_text: String,
+    pub validity_number: f64,
+}
+
+impl LastPrediction {
+    /// `last` becomes `p`'s, reusing its text's buffer (`String::clone_from`).
+    pub fn update(last: &mut Option<LastPrediction>, p: &LiftPrediction) {
+        let l = last.get_or_insert_with(LastPrediction::default);
+        l.status = p.status;
+        l.status_text.clone_from(&p.status_text);
+        l.validity_number = p.validity_number;
+    }
 }
 
 impl Stats {
@@ -335,7 +354,7 @@ mod tests {
             flow_speed: Some(0.01),
             angle_of_attack: Some(0.02),
         };
-        s.last = Some(LiftPrediction {
+        s.last = Some(LastPrediction {
             status: LiftPrediction::STATUS_OK,
             validity_number: 0.1,
             ..Default::default()
@@ -368,7 +387,7 @@ mod tests {
             status("n", "/n", &s, &scalar_rows(&s, old), 0.5, 1.0).level,
             DiagnosticStatus::WARN
         );
-        s.last = Some(LiftPrediction {
+        s.last = Some(LastPrediction {
             status: LiftPrediction::STATUS_INVALID_INPUT,
             status_text: "invalid input: x".into(),
             ..Default::default()
@@ -393,7 +412,7 @@ mod tests {
         };
         let mut s = Stats {
             aspect_ratio: 12.2,
-            last: Some(LiftPrediction {
+            last: Some(LastPrediction {
                 status: LiftPrediction::STATUS_OK,
                 validity_number: 0.1,
                 ..Default::default()
@@ -439,7 +458,7 @@ mod tests {
             Some("1 (Reliability)")
         );
         // an invalid last sample stays an ERROR
-        s.last = Some(LiftPrediction {
+        s.last = Some(LastPrediction {
             status: LiftPrediction::STATUS_INVALID_INPUT,
             status_text: "invalid input: x".into(),
             ..Default::default()

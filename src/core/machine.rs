@@ -150,6 +150,18 @@ pub enum Action {
     Exit,
 }
 
+/// Where [`NodeCore::handle_into`] puts its actions, one by one as it makes them.
+pub trait ActionSink {
+    fn push(&mut self, a: Action);
+}
+
+/// Collects them in order ([`NodeCore::handle`]).
+impl ActionSink for Vec<Action> {
+    fn push(&mut self, a: Action) {
+        Vec::push(self, a)
+    }
+}
+
 /// A model (and lift curve) build to run off the prediction path.
 #[derive(Debug)]
 pub struct BuildRequest {
@@ -234,6 +246,9 @@ pub struct NodeCore {
     /// The kinematic inputs' sample-and-hold (used in `inputs.mode: kinematic`).
     kin: KinematicHold,
     model: Arc<Model>,
+    /// What the scalar cycle keeps of `model`'s last query (the speed's part while the
+    /// speed holds); a new one with every new model ([`NodeCore::set_model`]).
+    reuse: cycle::Reuse,
     /// Generation of `model` (0: the model built at start).
     generation: u64,
     /// The last `/clock`, if any.
@@ -274,6 +289,7 @@ impl NodeCore {
             kin: KinematicHold::new(cfg.fin),
             cfg,
             model,
+            reuse: cycle::Reuse::default(),
             generation: 0,
             sim_ns: None,
             next_sim_tick: None,
@@ -338,9 +354,17 @@ impl NodeCore {
         out
     }
 
-    /// Handles one event at system time `system_ns`.
+    /// Handles one event at system time `system_ns`: its actions, in order.
     pub fn handle(&mut self, event: Event, system_ns: i64) -> Vec<Action> {
         let mut out = Vec::new();
+        self.handle_into(event, system_ns, &mut out);
+        out
+    }
+
+    /// [`Self::handle`], each action handed to `out` as soon as it is made: a shell that
+    /// publishes a prediction from its sink sends it before the core's bookkeeping of it
+    /// (the wrench's push, the counts) and without collecting the actions first.
+    pub fn handle_into(&mut self, event: Event, system_ns: i64, out: &mut dyn ActionSink) {
         let now = self.now(system_ns);
         match event {
             // the scalar inputs are not subscribed in kinematic mode; ignored if they come
@@ -350,20 +374,22 @@ impl NodeCore {
                     Input::FlowSpeed => self.stats.speed_samples += 1,
                     Input::AngleOfAttack => self.stats.aoa_samples += 1,
                 }
-                let p = self.cycle.on_sample(&self.model, input, value, now);
-                self.emit(p, &mut out);
+                let p = self
+                    .cycle
+                    .on_sample_reusing(&self.model, &mut self.reuse, input, value, now);
+                self.emit(p, out);
             }
             Event::Kinematic(k) => {
                 if self.kinematic() {
                     let p = self.on_kinematic(k, now);
-                    self.emit(p, &mut out);
+                    self.emit(p, out);
                 }
             }
-            Event::Clock { ns } => self.on_clock(ns, &mut out),
+            Event::Clock { ns } => self.on_clock(ns, out),
             Event::Tick => {
                 if self.wall_timer_period().is_some() {
                     let p = self.on_tick(now);
-                    self.emit(p, &mut out);
+                    self.emit(p, out);
                 }
             }
             Event::Diagnostics { window, links } => {
@@ -403,16 +429,15 @@ impl NodeCore {
                     results: Vec::new(),
                     pending: None,
                 });
-                self.run_jobs(now, &mut out);
+                self.run_jobs(now, out);
             }
-            Event::Built(b) => self.on_built(b, now, &mut out),
-            Event::Table(t) => self.on_table(t, &mut out),
+            Event::Built(b) => self.on_built(b, now, out),
+            Event::Table(t) => self.on_table(t, out),
             Event::Signal(name) => {
                 out.push(Action::Log(Level::Info, format!("{name}: shutting down")));
                 out.push(Action::Exit);
             }
         }
-        out
     }
 
     /// The inputs of the mode in force, for the diagnostics.
@@ -442,7 +467,7 @@ impl NodeCore {
         if self.kinematic() {
             self.kinematic_prediction(now)
         } else {
-            self.cycle.on_timer(&self.model, now)
+            self.cycle.on_timer_reusing(&self.model, &mut self.reuse, now)
         }
     }
 
@@ -507,18 +532,19 @@ impl NodeCore {
         Some(outputs::to_message(&p, stamp, frame, status, text))
     }
 
-    /// A prediction (if any) and its wrench.
-    fn emit(&mut self, p: Option<LiftPrediction>, out: &mut Vec<Action>) {
+    /// A prediction (if any) and its wrench. What the diagnostics keep of it is copied
+    /// into the last one's buffers (no allocation while the status text fits).
+    fn emit(&mut self, p: Option<LiftPrediction>, out: &mut dyn ActionSink) {
         if let Some(p) = p {
             self.stats.predictions += 1;
-            self.stats.last = Some(p.clone());
+            diagnostics::LastPrediction::update(&mut self.stats.last, &p);
             let w = outputs::wrench(&p, self.model.mount());
             out.push(Action::Prediction(p));
             out.push(Action::Wrench(w));
         }
     }
 
-    fn on_clock(&mut self, ns: i64, out: &mut Vec<Action>) {
+    fn on_clock(&mut self, ns: i64, out: &mut dyn ActionSink) {
         let before = self.sim_ns.replace(ns);
         if !self.cfg.use_sim_time {
             return;
@@ -544,7 +570,7 @@ impl NodeCore {
     }
 
     /// Decides queued parameter requests until one waits for a build.
-    fn run_jobs(&mut self, now: i64, out: &mut Vec<Action>) {
+    fn run_jobs(&mut self, now: i64, out: &mut dyn ActionSink) {
         while let Some(job) = self.jobs.front_mut() {
             if job.pending.is_some() {
                 return;
@@ -596,7 +622,7 @@ impl NodeCore {
         }
     }
 
-    fn on_built(&mut self, b: Built, now: i64, out: &mut Vec<Action>) {
+    fn on_built(&mut self, b: Built, now: i64, out: &mut dyn ActionSink) {
         let Some(job) = self.jobs.front_mut().filter(|_| b.generation == self.generation) else {
             out.push(Action::Log(
                 Level::Warn,
@@ -642,6 +668,8 @@ impl NodeCore {
     /// The model predictions use from now on.
     fn set_model(&mut self, model: Arc<Model>) {
         self.model = model;
+        // what was kept of the old model's queries is not this one's
+        self.reuse = cycle::Reuse::default();
         self.stats.aspect_ratio = self.model.aspect_ratio();
         self.stats.direct = !self.model.has_speed_table();
     }
@@ -650,7 +678,7 @@ impl NodeCore {
     /// still without a table (else the geometry changed meanwhile and it is dropped). The
     /// predictions are the same model's either way: the direct computation before, the
     /// table (within the fast path's tolerances of it) after.
-    fn on_table(&mut self, t: TableBuilt, out: &mut Vec<Action>) {
+    fn on_table(&mut self, t: TableBuilt, out: &mut dyn ActionSink) {
         let current = t.params == *self.model.params() && !self.model.has_speed_table();
         match t.result {
             Ok(m) if current && m.downwash() == self.model.downwash() && m.has_speed_table() => {
@@ -686,7 +714,7 @@ impl NodeCore {
     }
 
     /// Puts an accepted configuration in force.
-    fn commit(&mut self, new: NodeConfig, now: i64, out: &mut Vec<Action>) {
+    fn commit(&mut self, new: NodeConfig, now: i64, out: &mut dyn ActionSink) {
         let old = std::mem::replace(&mut self.cfg, new);
         let changed = params::changed(&old, &self.cfg);
         if changed.is_empty() {

@@ -595,30 +595,71 @@ impl Driver {
         w
     }
 
-    /// Hands `event` to the core at the system time (timing a prediction), starts builds
-    /// and resets the timer as it says, and returns the event's ROS time, whether to exit,
-    /// and the actions left to the adapter (writes, logs, answers) in order.
-    pub fn step(&mut self, event: Event) -> (i64, bool, Vec<Action>) {
+    /// Hands `event` to the core at the system time, starts builds and resets the timer as
+    /// it says, and returns the event's ROS time, whether to exit, and the actions left to
+    /// the adapter (writes, logs, answers) in order. A prediction and its wrench go to
+    /// `publish` the moment the core makes them, before the core's bookkeeping and the
+    /// rest of the step; the cycle time recorded is from the event to the prediction.
+    pub fn step(&mut self, event: Event, publish: &mut dyn FnMut(Action)) -> (i64, bool, Vec<Action>) {
         let sys = system_now();
-        let t0 = Instant::now();
-        let actions = self.core.handle(event, sys);
-        if actions.iter().any(|a| matches!(a, Action::Prediction(_))) {
-            self.core.record_cycle_time(t0.elapsed().as_secs_f64());
+        let mut sink = StepSink {
+            publish,
+            t0: Instant::now(),
+            cycle: None,
+            exit: false,
+            timer: None,
+            rest: Vec::new(),
+            builds: Vec::new(),
+        };
+        self.core.handle_into(event, sys, &mut sink);
+        let StepSink {
+            cycle,
+            exit,
+            timer,
+            rest,
+            builds,
+            ..
+        } = sink;
+        if let Some(dt) = cycle {
+            self.core.record_cycle_time(dt);
         }
-        let mut exit = false;
-        let mut rest = Vec::with_capacity(actions.len());
-        for a in actions {
-            match a {
-                Action::Build(req) => spawn_build(req, self.cache.clone(), self.build_tx.clone()),
-                Action::WallTimer(p) => {
-                    self.period = p;
-                    self.timer = wall_timer(p);
-                }
-                Action::Exit => exit = true,
-                other => rest.push(other),
-            }
+        for req in builds {
+            spawn_build(req, self.cache.clone(), self.build_tx.clone());
+        }
+        if let Some(p) = timer {
+            self.period = p;
+            self.timer = wall_timer(p);
         }
         (self.core.now(sys), exit, rest)
+    }
+}
+
+/// What [`Driver::step`] does with the core's actions as they come.
+struct StepSink<'a> {
+    publish: &'a mut dyn FnMut(Action),
+    t0: Instant,
+    /// Seconds from the event to the first prediction, if one was made.
+    cycle: Option<f64>,
+    exit: bool,
+    /// The timer's new period, if the core set one.
+    timer: Option<Option<f64>>,
+    rest: Vec<Action>,
+    builds: Vec<BuildRequest>,
+}
+
+impl crate::core::machine::ActionSink for StepSink<'_> {
+    fn push(&mut self, a: Action) {
+        match a {
+            Action::Prediction(_) => {
+                self.cycle.get_or_insert_with(|| self.t0.elapsed().as_secs_f64());
+                (self.publish)(a)
+            }
+            Action::Wrench(_) => (self.publish)(a),
+            Action::Build(req) => self.builds.push(req),
+            Action::WallTimer(p) => self.timer = Some(p),
+            Action::Exit => self.exit = true,
+            other => self.rest.push(other),
+        }
     }
 }
 
@@ -988,7 +1029,16 @@ async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError> {
             _ = sigterm.recv() => Event::Signal("SIGTERM"),
             _ = sigint.recv() => Event::Signal("SIGINT"),
         };
-        let (now, exit, actions) = driver.step(event);
+        let ros_now = driver.core.now(system_now());
+        // the wrench (volatile) is published only while a subscriber is matched: without
+        // one, RustDDS would drop it after the serialisation and a wake-up of its event
+        // loop on the prediction's path (a reader that matches gets the next one)
+        let wrench_wanted = w.wrench.get_subscription_count(&node) > 0;
+        let (now, exit, actions) = driver.step(event, &mut |a| {
+            if wrench_wanted || !matches!(a, Action::Wrench(_)) {
+                w.write(a, ros_now)
+            }
+        });
         for a in actions {
             match a {
                 Action::Answer(a) => answer(&servers, a, &mut r).await,
@@ -1018,6 +1068,47 @@ pub(crate) fn signals() -> Result<(tokio::signal::unix::Signal, tokio::signal::u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The driver hands a prediction and its wrench to `publish` as the core makes them,
+    /// in that order, and returns the rest; an exit comes back as the flag.
+    #[tokio::test(flavor = "current_thread")]
+    async fn a_step_publishes_the_prediction_and_wrench_at_once_and_returns_the_rest() {
+        let mut model = crate::model::ModelParams::smooth();
+        model.numerics.stations = 64;
+        let m = Arc::new(Model::new(&model).unwrap());
+        let cfg = NodeConfig {
+            model,
+            ..Default::default()
+        };
+        let (tx, _rx) = tokio::sync::mpsc::unbounded_channel();
+        let mut d = Driver::new(NodeCore::new(cfg, m.clone(), "/t"), None, tx);
+        let mut published: Vec<Action> = Vec::new();
+        let sample = |input, value| Event::Sample { input, value };
+        let (_, exit, rest) = d.step(sample(Input::FlowSpeed, 2.0), &mut |a| published.push(a));
+        assert!(
+            !exit && rest.is_empty() && published.is_empty(),
+            "one input: nothing yet"
+        );
+        let (_, exit, rest) = d.step(sample(Input::AngleOfAttack, 0.1), &mut |a| published.push(a));
+        assert!(!exit && rest.is_empty(), "{rest:?}");
+        let want = m.evaluate(2.0, 0.1).unwrap();
+        match &published[..] {
+            [Action::Prediction(p), Action::Wrench(w)] => {
+                assert_eq!((p.lift, p.stall_fraction), (want.lift, want.stall_fraction));
+                // a free wing: force (L sin α − D cos α, L cos α + D sin α, 0), MODEL.md §10
+                let (sa, ca) = 0.1f64.sin_cos();
+                assert!((w.wrench.force.y - (want.lift * ca + want.drag * sa)).abs() < 1e-9);
+            }
+            other => panic!("want [prediction, wrench], got {other:?}"),
+        }
+        published.clear();
+        let (_, exit, rest) = d.step(Event::Signal("SIGTERM"), &mut |a| published.push(a));
+        assert!(exit && published.is_empty());
+        match &rest[..] {
+            [Action::Log(Level::Info, t)] => assert_eq!(t, "SIGTERM: shutting down"),
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn dds_env() {

@@ -516,7 +516,7 @@ pub async fn run_node(ros: RosArgs, config: NodeConfig) -> Result<(), NodeError>
             _ = sigterm.recv() => Event::Signal("SIGTERM"),
             _ = sigint.recv() => Event::Signal("SIGINT"),
         };
-        let (_, exit, actions) = driver.step(event);
+        let (_, exit, actions) = driver.step(event, &mut |a| w.write(a));
         for a in actions {
             match a {
                 Action::Answer(a) => answer(&servers, a, &mut r),
