@@ -11,7 +11,13 @@
 //! NODE_LATENCY_QUICK=1) shortens every phase (the 60 s 1 kHz load run becomes 5 s).
 //! The latency part alternates relay and node ALTERNATIONS (5) times and states the
 //! relay-to-relay spread beside the node/relay ratios of the runs' medians (the target), and
-//! the ratio pair by pair (each relay run and the node run after it) with its median.
+//! the ratio pair by pair (each relay run and the node run after it) with its median. The
+//! baseline relay runs from a copy of this executable (its own code pages, as the node has
+//! its own); each alternation also measures the relay run from this executable itself, whose
+//! code is the measuring peer's, and prints its ratios beside.
+//!
+//! `-- --compare PATH` adds a third run to every alternation, of the flipper_lift binary at
+//! PATH (a build of another commit), and prints its ratios beside this build's.
 //!
 //! Two more modes (issue 9), each instead of the above:
 //! - `-- --rebuild [--nice 10,19,idle] [--workers 1,2]`: prediction latency at rest, then while an rclpy peer
@@ -114,6 +120,25 @@ fn relay(domain: u16) {
             }
         }
     });
+}
+
+/// A copy of the bench's executable for the baseline relay to run from, removed on drop.
+struct RelayCopy(std::path::PathBuf);
+
+impl RelayCopy {
+    fn new(exe: &std::path::Path) -> Self {
+        let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/target/test-tmp"));
+        std::fs::create_dir_all(&dir).expect("target/test-tmp");
+        let p = dir.join(format!("node_latency_relay-{}", std::process::id()));
+        std::fs::copy(exe, &p).expect("copy the bench executable for the relay");
+        RelayCopy(p)
+    }
+}
+
+impl Drop for RelayCopy {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
 }
 
 /// Per thread of process `pid`: (name, ns on a CPU, ns runnable but waiting for one, time
@@ -370,11 +395,16 @@ fn start_node(domain: u16, params: &[&str]) -> common::Proc {
 /// in (read from the cache, or built after the start while the node predicted by the direct
 /// computation, milliseconds a prediction at a new speed): latency is measured on the table.
 fn start_node_env(domain: u16, params: &[&str], env: &[(&str, String)]) -> common::Proc {
+    start_node_bin(env!("CARGO_BIN_EXE_flipper_lift"), domain, params, env)
+}
+
+/// [`start_node_env`] of the flipper_lift binary at `bin` (`--compare`: another build).
+fn start_node_bin(bin: &str, domain: u16, params: &[&str], env: &[(&str, String)]) -> common::Proc {
     let mut args = vec!["node", "--ros-args"];
     for p in params {
         args.extend(["-p", p]);
     }
-    let mut child = Command::new(env!("CARGO_BIN_EXE_flipper_lift"))
+    let mut child = Command::new(bin)
         .args(&args)
         .env("ROS_DOMAIN_ID", domain.to_string())
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -593,9 +623,16 @@ fn main() {
         if quick { "quick" } else { "full" }
     );
 
-    let start_relay = |domain: u16| {
+    // The baseline relay runs from a copy of this executable, as the node runs from its own:
+    // run from this one, its code pages (RustDDS, ros2-client, tokio: nearly all its work)
+    // would be the very pages the measuring peer in this process runs, shared in the page
+    // cache and so in the CPU's caches, which no separate node can have. A run from this
+    // executable itself is measured beside it in every alternation, for the record (session
+    // 22: it was 10-15 % faster than the same relay from a copy, in the same run).
+    let copy = RelayCopy::new(&me);
+    let start_relay = |domain: u16, exe: &std::path::Path| {
         common::Proc(
-            Command::new(&me)
+            Command::new(exe)
                 .args(["--relay", &domain.to_string()])
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
@@ -607,13 +644,22 @@ fn main() {
     // 1. latency: ALTERNATIONS relay/node pairs, interleaved so that machine load hits both
     //    alike; the relay-to-relay spread is the noise the ratio is read against
     let warm = Duration::from_millis(500);
+    // `--compare PATH`: a third run in every alternation, of the flipper_lift binary at PATH
+    // (e.g. a build of an earlier commit), for an A/B of two builds in one run
+    let compare = args
+        .iter()
+        .position(|a| a == "--compare")
+        .and_then(|i| args.get(i + 1))
+        .cloned();
     let mut relay: Vec<(f64, f64)> = Vec::new();
     let mut node: Vec<(f64, f64)> = Vec::new();
+    let mut other: Vec<(f64, f64)> = Vec::new();
+    let mut shared: Vec<(f64, f64)> = Vec::new();
     let mut node_rss = (0, 0);
     for k in 0..ALTERNATIONS {
         let d = 140 + 2 * k as u16;
         {
-            let r0 = start_relay(d);
+            let r0 = start_relay(d, &copy.0);
             let mut peer = make_node(d, &format!("bench_peer_relay_{k}"));
             let (mut r, cpu) = measure_cpu(&mut peer, r0.0.id(), n_lat, lat_rate, warm);
             relay.push(report(&format!("echo relay (baseline) #{k}"), &mut r));
@@ -626,6 +672,22 @@ fn main() {
             node.push(report(&format!("flipper_lift node #{k}"), &mut r));
             println!("  node  {cpu}");
             node_rss = rss_kib(n.0.id());
+        }
+        {
+            let d = 180 + k as u16;
+            let r0 = start_relay(d, &me);
+            let mut peer = make_node(d, &format!("bench_peer_shared_{k}"));
+            let (mut r, cpu) = measure_cpu(&mut peer, r0.0.id(), n_lat, lat_rate, warm);
+            shared.push(report(&format!("relay from the bench's exe #{k}"), &mut r));
+            println!("  relay {cpu}");
+        }
+        if let Some(bin) = &compare {
+            let d = 170 + k as u16;
+            let n = start_node_bin(bin, d, &["inputs.timeout:=100.0"], &[]);
+            let mut peer = make_node(d, &format!("bench_peer_compare_{k}"));
+            let (mut r, cpu) = measure_cpu(&mut peer, n.0.id(), n_lat, lat_rate, warm);
+            other.push(report(&format!("--compare node #{k}"), &mut r));
+            println!("  other {cpu}");
         }
     }
     let median = |v: &[f64]| {
@@ -664,6 +726,37 @@ fn main() {
         pairs.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
         median(&pairs)
     );
+
+    {
+        let (sp50, sp99): (Vec<f64>, Vec<f64>) = shared.iter().copied().unzip();
+        let pairs: Vec<f64> = sp50.iter().zip(&rp50).map(|(n, r)| n / r).collect();
+        println!(
+            "the same relay run from the bench's own executable (code shared with the peer): p50 {}, p99 {}; \
+             median p50 / the baseline relay's = {:.3} (pair by pair {}), p99 {:.3}; node / it: p50 {:.3}, p99 {:.3}",
+            spread(&sp50),
+            spread(&sp99),
+            median(&sp50) / median(&rp50),
+            pairs.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
+            median(&sp99) / median(&rp99),
+            median(&np50) / median(&sp50),
+            median(&np99) / median(&sp99)
+        );
+    }
+    if !other.is_empty() {
+        let (op50, op99): (Vec<f64>, Vec<f64>) = other.iter().copied().unzip();
+        let pairs: Vec<f64> = op50.iter().zip(&rp50).map(|(n, r)| n / r).collect();
+        println!(
+            "--compare {}: p50 {}; median of the runs' p50 / echo relay = {:.3}, p99 {:.3}; pair by pair {} (median {:.3}); \
+             this build / --compare, median p50 {:.3}",
+            compare.as_deref().unwrap_or(""),
+            spread(&op50),
+            median(&op50) / median(&rp50),
+            median(&op99) / median(&rp99),
+            pairs.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
+            median(&pairs),
+            median(&np50) / median(&op50)
+        );
+    }
 
     // 2. load: 1 kHz reliable for load_secs, no prediction may be lost
     {
