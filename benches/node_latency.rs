@@ -13,8 +13,10 @@
 //! relay-to-relay spread beside the node/relay ratios of the runs' medians (the target), and
 //! the ratio pair by pair (each relay run and the node run after it) with its median. The
 //! baseline relay runs from a copy of this executable (its own code pages, as the node has
-//! its own); each alternation also measures the relay run from this executable itself, whose
-//! code is the measuring peer's, and prints its ratios beside.
+//! its own), its input with the node's default QoS (best effort). Each alternation also
+//! measures two relays beside it, each printed with its ratios: (1) the same copy with a
+//! reliable input, (2) the baseline up to session 21: this executable itself (whose code is
+//! the measuring peer's) with a reliable input.
 //!
 //! `-- --compare PATH` adds a third run to every alternation, of the flipper_lift binary at
 //! PATH (a build of another commit), and prints its ratios beside this build's.
@@ -82,12 +84,17 @@ fn topic(node: &Node, name: &str, pkg: &str, ty: &str, q: &QosProfile) -> rustdd
 }
 
 /// The baseline: angle_of_attack (Float64) in, a LiftPrediction carrying it out, nothing else.
-fn relay(domain: u16) {
+/// The input's QoS is the node's default (`flipper_lift::node::qos::input`: best effort,
+/// volatile, keep-last 10), or with `reliable_input` reliable keep-last 10 (the baseline up
+/// to session 21); the output reliable keep-last 10, as the node's.
+fn relay(domain: u16, reliable_input: bool) {
     let mut node = make_node(domain, "echo_relay");
-    // input reliable keep-last 10 (the node's inputs are best effort by default; the bench's
-    // reliable writer matches both, and the node with reliable inputs measured the same in
-    // session 20's A/B), output reliable keep-last 10 as the node's
-    let tin = topic(&node, "/angle_of_attack", "std_msgs", "Float64", &qos(10));
+    let in_q = if reliable_input {
+        qos(10)
+    } else {
+        flipper_lift::node::qos::input(flipper_lift::node::params::Reliability::BestEffort, 10)
+    };
+    let tin = topic(&node, "/angle_of_attack", "std_msgs", "Float64", &in_q);
     let tout = topic(
         &node,
         "/lift_prediction",
@@ -95,7 +102,7 @@ fn relay(domain: u16) {
         "LiftPrediction",
         &qos(10),
     );
-    let sub: Subscription<Float64> = node.create_subscription(&tin, Some(qos(10))).expect("sub");
+    let sub: Subscription<Float64> = node.create_subscription(&tin, Some(in_q)).expect("sub");
     let publ: Publisher<LiftPrediction> = node.create_publisher(&tout, Some(qos(10))).expect("pub");
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -577,7 +584,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--relay") {
         let d: u16 = args.get(i + 1).and_then(|s| s.parse().ok()).unwrap_or(150);
-        relay(d);
+        relay(d, args.iter().any(|a| a == "--reliable-input"));
         return;
     }
     if !common::is_isolated() {
@@ -626,14 +633,19 @@ fn main() {
     // The baseline relay runs from a copy of this executable, as the node runs from its own:
     // run from this one, its code pages (RustDDS, ros2-client, tokio: nearly all its work)
     // would be the very pages the measuring peer in this process runs, shared in the page
-    // cache and so in the CPU's caches, which no separate node can have. A run from this
-    // executable itself is measured beside it in every alternation, for the record (session
-    // 22: it was 10-15 % faster than the same relay from a copy, in the same run).
+    // cache and so in the CPU's caches, which no separate node can have. Its input has the
+    // node's default QoS (best effort). A reliable input (whose reader's ACKNACK keeps the
+    // event loop awake for the reply about one time in three) and the baseline up to session
+    // 21 (this executable itself, reliable input) are measured beside it in every alternation.
     let copy = RelayCopy::new(&me);
-    let start_relay = |domain: u16, exe: &std::path::Path| {
+    let start_relay = |domain: u16, exe: &std::path::Path, reliable_input: bool| {
+        let mut args = vec!["--relay".to_string(), domain.to_string()];
+        if reliable_input {
+            args.push("--reliable-input".into());
+        }
         common::Proc(
             Command::new(exe)
-                .args(["--relay", &domain.to_string()])
+                .args(&args)
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
                 .spawn()
@@ -654,12 +666,35 @@ fn main() {
     let mut relay: Vec<(f64, f64)> = Vec::new();
     let mut node: Vec<(f64, f64)> = Vec::new();
     let mut other: Vec<(f64, f64)> = Vec::new();
-    let mut shared: Vec<(f64, f64)> = Vec::new();
+    // the relays measured beside the baseline, each changing one thing
+    struct Variant<'a> {
+        label: &'a str,
+        exe: &'a std::path::Path,
+        reliable_input: bool,
+        domain_base: u16,
+        runs: Vec<(f64, f64)>,
+    }
+    let mut beside = [
+        Variant {
+            label: "relay from its own copy, reliable input (the node's is best effort)",
+            exe: copy.0.as_path(),
+            reliable_input: true,
+            domain_base: 190,
+            runs: Vec::new(),
+        },
+        Variant {
+            label: "relay as up to session 21 (the bench's own executable, reliable input)",
+            exe: me.as_path(),
+            reliable_input: true,
+            domain_base: 180,
+            runs: Vec::new(),
+        },
+    ];
     let mut node_rss = (0, 0);
     for k in 0..ALTERNATIONS {
         let d = 140 + 2 * k as u16;
         {
-            let r0 = start_relay(d, &copy.0);
+            let r0 = start_relay(d, &copy.0, false);
             let mut peer = make_node(d, &format!("bench_peer_relay_{k}"));
             let (mut r, cpu) = measure_cpu(&mut peer, r0.0.id(), n_lat, lat_rate, warm);
             relay.push(report(&format!("echo relay (baseline) #{k}"), &mut r));
@@ -673,12 +708,12 @@ fn main() {
             println!("  node  {cpu}");
             node_rss = rss_kib(n.0.id());
         }
-        {
-            let d = 180 + k as u16;
-            let r0 = start_relay(d, &me);
-            let mut peer = make_node(d, &format!("bench_peer_shared_{k}"));
+        for (j, v) in beside.iter_mut().enumerate() {
+            let d = v.domain_base + k as u16;
+            let r0 = start_relay(d, v.exe, v.reliable_input);
+            let mut peer = make_node(d, &format!("bench_peer_beside_{j}_{k}"));
             let (mut r, cpu) = measure_cpu(&mut peer, r0.0.id(), n_lat, lat_rate, warm);
-            shared.push(report(&format!("relay from the bench's exe #{k}"), &mut r));
+            v.runs.push(report(&format!("relay variant {} #{k}", j + 1), &mut r));
             println!("  relay {cpu}");
         }
         if let Some(bin) = &compare {
@@ -727,12 +762,14 @@ fn main() {
         median(&pairs)
     );
 
-    {
-        let (sp50, sp99): (Vec<f64>, Vec<f64>) = shared.iter().copied().unzip();
+    for (j, v) in beside.iter().enumerate() {
+        let label = v.label;
+        let (sp50, sp99): (Vec<f64>, Vec<f64>) = v.runs.iter().copied().unzip();
         let pairs: Vec<f64> = sp50.iter().zip(&rp50).map(|(n, r)| n / r).collect();
         println!(
-            "the same relay run from the bench's own executable (code shared with the peer): p50 {}, p99 {}; \
+            "relay variant {}, {label}: p50 {}, p99 {}; \
              median p50 / the baseline relay's = {:.3} (pair by pair {}), p99 {:.3}; node / it: p50 {:.3}, p99 {:.3}",
+            j + 1,
             spread(&sp50),
             spread(&sp99),
             median(&sp50) / median(&rp50),
