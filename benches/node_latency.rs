@@ -18,8 +18,8 @@
 //! reliable input, (2) the baseline up to session 21: this executable itself (whose code is
 //! the measuring peer's) with a reliable input.
 //!
-//! `-- --compare PATH` adds a third run to every alternation, of the flipper_lift binary at
-//! PATH (a build of another commit), and prints its ratios beside this build's.
+//! `-- --compare PATH` adds a run to every alternation, of the flipper_lift binary at PATH (a
+//! build of another commit), and prints its ratios beside this build's.
 //!
 //! Two more modes (issue 9), each instead of the above:
 //! - `-- --rebuild [--nice 10,19,idle] [--workers 1,2]`: prediction latency at rest, then while an rclpy peer
@@ -656,7 +656,7 @@ fn main() {
     // 1. latency: ALTERNATIONS relay/node pairs, interleaved so that machine load hits both
     //    alike; the relay-to-relay spread is the noise the ratio is read against
     let warm = Duration::from_millis(500);
-    // `--compare PATH`: a third run in every alternation, of the flipper_lift binary at PATH
+    // `--compare PATH`: one more run in every alternation, of the flipper_lift binary at PATH
     // (e.g. a build of an earlier commit), for an A/B of two builds in one run
     let compare = args
         .iter()
@@ -691,38 +691,52 @@ fn main() {
         },
     ];
     let mut node_rss = (0, 0);
+    // one latency run of the process `p` on `domain`: its (p50, p99), with its CPU line
+    let one = |p: &common::Proc, domain: u16, peer: &str, label: &str, cpu_tag: &str| {
+        let mut peer = make_node(domain, peer);
+        let (mut r, cpu) = measure_cpu(&mut peer, p.0.id(), n_lat, lat_rate, warm);
+        let out = report(label, &mut r);
+        println!("  {cpu_tag} {cpu}");
+        out
+    };
     for k in 0..ALTERNATIONS {
         let d = 140 + 2 * k as u16;
-        {
-            let r0 = start_relay(d, &copy.0, false);
-            let mut peer = make_node(d, &format!("bench_peer_relay_{k}"));
-            let (mut r, cpu) = measure_cpu(&mut peer, r0.0.id(), n_lat, lat_rate, warm);
-            relay.push(report(&format!("echo relay (baseline) #{k}"), &mut r));
-            println!("  relay {cpu}");
-        }
-        {
-            let n = start_node(d + 1, &["inputs.timeout:=100.0"]);
-            let mut peer = make_node(d + 1, &format!("bench_peer_node_{k}"));
-            let (mut r, cpu) = measure_cpu(&mut peer, n.0.id(), n_lat, lat_rate, warm);
-            node.push(report(&format!("flipper_lift node #{k}"), &mut r));
-            println!("  node  {cpu}");
-            node_rss = rss_kib(n.0.id());
-        }
+        let r0 = start_relay(d, &copy.0, false);
+        relay.push(one(
+            &r0,
+            d,
+            &format!("bench_peer_relay_{k}"),
+            &format!("echo relay (baseline) #{k}"),
+            "relay",
+        ));
+        drop(r0);
+        let n = start_node(d + 1, &["inputs.timeout:=100.0"]);
+        node.push(one(
+            &n,
+            d + 1,
+            &format!("bench_peer_node_{k}"),
+            &format!("flipper_lift node #{k}"),
+            "node ",
+        ));
+        node_rss = rss_kib(n.0.id());
+        drop(n);
         for (j, v) in beside.iter_mut().enumerate() {
             let d = v.domain_base + k as u16;
             let r0 = start_relay(d, v.exe, v.reliable_input);
-            let mut peer = make_node(d, &format!("bench_peer_beside_{j}_{k}"));
-            let (mut r, cpu) = measure_cpu(&mut peer, r0.0.id(), n_lat, lat_rate, warm);
-            v.runs.push(report(&format!("relay variant {} #{k}", j + 1), &mut r));
-            println!("  relay {cpu}");
+            let label = format!("relay variant {} #{k}", j + 1);
+            v.runs
+                .push(one(&r0, d, &format!("bench_peer_beside_{j}_{k}"), &label, "relay"));
         }
         if let Some(bin) = &compare {
             let d = 170 + k as u16;
             let n = start_node_bin(bin, d, &["inputs.timeout:=100.0"], &[]);
-            let mut peer = make_node(d, &format!("bench_peer_compare_{k}"));
-            let (mut r, cpu) = measure_cpu(&mut peer, n.0.id(), n_lat, lat_rate, warm);
-            other.push(report(&format!("--compare node #{k}"), &mut r));
-            println!("  other {cpu}");
+            other.push(one(
+                &n,
+                d,
+                &format!("bench_peer_compare_{k}"),
+                &format!("--compare node #{k}"),
+                "other",
+            ));
         }
     }
     let median = |v: &[f64]| {
@@ -762,36 +776,41 @@ fn main() {
         median(&pairs)
     );
 
+    // a measured set's p50 and p99 spreads, its median p50 and p99 over the baseline's, and its
+    // p50 pair by pair with the baseline run of the same alternation (with their median)
+    let against_baseline = |runs: &[(f64, f64)]| {
+        let (p50, p99): (Vec<f64>, Vec<f64>) = runs.iter().copied().unzip();
+        let pairs: Vec<f64> = p50.iter().zip(&rp50).map(|(n, r)| n / r).collect();
+        (
+            format!(
+                "p50 {}, p99 {}; median p50 / the baseline relay's = {:.3}, p99 {:.3}; pair by pair {} (median {:.3})",
+                spread(&p50),
+                spread(&p99),
+                median(&p50) / median(&rp50),
+                median(&p99) / median(&rp99),
+                pairs.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
+                median(&pairs)
+            ),
+            median(&p50),
+            median(&p99),
+        )
+    };
     for (j, v) in beside.iter().enumerate() {
-        let label = v.label;
-        let (sp50, sp99): (Vec<f64>, Vec<f64>) = v.runs.iter().copied().unzip();
-        let pairs: Vec<f64> = sp50.iter().zip(&rp50).map(|(n, r)| n / r).collect();
+        let (line, m50, m99) = against_baseline(&v.runs);
         println!(
-            "relay variant {}, {label}: p50 {}, p99 {}; \
-             median p50 / the baseline relay's = {:.3} (pair by pair {}), p99 {:.3}; node / it: p50 {:.3}, p99 {:.3}",
+            "relay variant {}, {}: {line}; node / it: p50 {:.3}, p99 {:.3}",
             j + 1,
-            spread(&sp50),
-            spread(&sp99),
-            median(&sp50) / median(&rp50),
-            pairs.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
-            median(&sp99) / median(&rp99),
-            median(&np50) / median(&sp50),
-            median(&np99) / median(&sp99)
+            v.label,
+            median(&np50) / m50,
+            median(&np99) / m99
         );
     }
     if !other.is_empty() {
-        let (op50, op99): (Vec<f64>, Vec<f64>) = other.iter().copied().unzip();
-        let pairs: Vec<f64> = op50.iter().zip(&rp50).map(|(n, r)| n / r).collect();
+        let (line, m50, _) = against_baseline(&other);
         println!(
-            "--compare {}: p50 {}; median of the runs' p50 / echo relay = {:.3}, p99 {:.3}; pair by pair {} (median {:.3}); \
-             this build / --compare, median p50 {:.3}",
+            "--compare {}: {line}; this build / --compare, median p50 {:.3}",
             compare.as_deref().unwrap_or(""),
-            spread(&op50),
-            median(&op50) / median(&rp50),
-            median(&op99) / median(&rp99),
-            pairs.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
-            median(&pairs),
-            median(&np50) / median(&op50)
+            median(&np50) / m50
         );
     }
 

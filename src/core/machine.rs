@@ -362,8 +362,8 @@ impl NodeCore {
     }
 
     /// [`Self::handle`], each action handed to `out` as soon as it is made: a shell that
-    /// publishes a prediction from its sink sends it before the core's bookkeeping of it
-    /// (the wrench's push, the counts) and without collecting the actions first.
+    /// publishes from its sink sends a prediction before the core makes the event's later
+    /// actions (the wrench, anything after), without collecting the actions first.
     pub fn handle_into(&mut self, event: Event, system_ns: i64, out: &mut dyn ActionSink) {
         let now = self.now(system_ns);
         match event {

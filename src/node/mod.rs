@@ -598,8 +598,8 @@ impl Driver {
     /// Hands `event` to the core at the system time, starts builds and resets the timer as
     /// it says, and returns the event's ROS time, whether to exit, and the actions left to
     /// the adapter (writes, logs, answers) in order. A prediction and its wrench go to
-    /// `publish` the moment the core makes them, before the core's bookkeeping and the
-    /// rest of the step; the cycle time recorded is from the event to the prediction.
+    /// `publish` the moment the core makes them, before the rest of the step; the cycle
+    /// time recorded is from the event to the prediction.
     pub fn step(&mut self, event: Event, publish: &mut dyn FnMut(Action)) -> (i64, bool, Vec<Action>) {
         let sys = system_now();
         let mut sink = StepSink {
